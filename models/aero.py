@@ -19,7 +19,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def constant_coefficient_aero(ub, vb, wb, airspeed, rho, p, q, r, s_ref, b_ref, c_ref,
                               cd, clp, cmq, cnr):
     """Aerodynamic force (N) and moment (N m) in body axes, as a 6-tuple.
@@ -68,7 +68,7 @@ def constant_coefficient_aero(ub, vb, wb, airspeed, rho, p, q, r, s_ref, b_ref, 
 #   nozzle exit only; the exit-plane pressure belongs to the thrust, F = F_vac - p_amb A_e).
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract"})
 def grid_interval(grid, x):
     """Interval of a strictly increasing grid holding ``x``, clamped: ``(i, t)``.
 
@@ -89,10 +89,11 @@ def grid_interval(grid, x):
             lo = mid
         else:
             hi = mid
-    return lo, (x - grid[lo]) / (grid[lo + 1] - grid[lo])
+    # (x - g_lo) times the reciprocal of the cell width: the reciprocal does not wait for x
+    return lo, (x - grid[lo]) * (1.0 / (grid[lo + 1] - grid[lo]))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract"})
 def bilinear_at(z, i, ti, j, tj):
     """Bilinear value of the 2-D array ``z`` in cell ``(i, j)`` at fractions ``(ti, tj)``.
 
@@ -104,7 +105,7 @@ def bilinear_at(z, i, ti, j, tj):
     return (1.0 - ti) * a + ti * b
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def aero_table_lookup(mach, alpha_t_rad, mach_grid, alpha_grid, cn, ca, xcp):
     """Bilinear lookup of the aerodynamic table: ``(CN, CA, x_cp_m)``.
 
@@ -131,7 +132,7 @@ def aero_table_lookup(mach, alpha_t_rad, mach_grid, alpha_grid, cn, ca, xcp):
             bilinear_at(xcp, i, ti, j, tj))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def table_aero_force_moment(ub, vb, wb, airspeed, qbar, s_ref, d_ref, cn, ca, x_cp, x_cg,
                             cmq, q, r):
     """Aerodynamic force (N) and moment about the centre of mass (N m), body axes, 6-tuple.

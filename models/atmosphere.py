@@ -81,7 +81,7 @@ SI = constant_set("SI")
 ENGLISH = constant_set("ENGLISH")
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath={"contract"})
 def us1976(h_m, table):
     """Atmosphere at geometric altitude ``h_m`` (m) for a packed constant set ``table``.
 
@@ -101,13 +101,15 @@ def us1976(h_m, table):
     t_b = table[layer, 1]
     lapse = table[layer, 2]
     p_b = table[layer, 3]
+    # (coefficients that depend on the layer only are formed apart from the altitude: they are
+    # off the dependency chain from h to p; p (T_b / T_M)^n = p (T_M / T_b)^-n)
     if lapse == 0.0:
         t_m = t_b
-        p = p_b * math.exp(-g0 * (hp - h_b) / (r_air * t_b))
+        p = p_b * math.exp((hp - h_b) * (-g0 / (r_air * t_b)))
     else:
         t_m = t_b + lapse * (hp - h_b)
-        p = p_b * (t_b / t_m) ** (g0 / (r_air * lapse))
-    rho = p / (r_air * t_m)
+        p = p_b * (1.0 + (lapse / t_b) * (hp - h_b)) ** (-g0 / (r_air * lapse))
+    rho = p * (1.0 / (r_air * t_m))
     a = math.sqrt(gamma * r_air * t_m)
     ratio = 1.0
     if h_m > _M_RATIO_H0_M:

@@ -33,6 +33,7 @@ auxiliary record (only the pitch half when the two planes' tables are identical,
 axisymmetric vehicle: the yaw half is then a copy, bit for bit the same numbers); shapes at a moving station are cubic Hermite polynomials in x using phi and
 sigma (exact for cubic beam elements), then linear in fill.
 """
+import numpy as np
 from numba import njit
 
 #: columns of a mode in the ``modal`` table
@@ -45,7 +46,7 @@ MQ_TH_H = 5       # section rotation at the navigation unit
 N_MQ = 6
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def grid_index(value, first, step, n):
     """Cell ``j`` and weight ``w`` of ``value`` on the uniform grid ``first + k step``, k < n.
 
@@ -62,7 +63,7 @@ def grid_index(value, first, step, n):
     return j, s - j
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def interp_row(table, j, w, out, off, n):
     """``out[off + c] = table[j, c] + w (table[j + 1, c] - table[j, c])`` for columns c < n."""
     for c in range(n):
@@ -70,7 +71,7 @@ def interp_row(table, j, w, out, off, n):
         out[off + c] = a + w * (table[j + 1, c] - a)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def hermite_basis(x_m, x0_m, dx_m, n):
     """Cell ``k`` of station ``x_m`` on the uniform body grid and its cubic Hermite weights.
 
@@ -83,7 +84,7 @@ def hermite_basis(x_m, x0_m, dx_m, n):
     return k, 2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * dx_m, -2 * s3 + 3 * s2, (s3 - s2) * dx_m
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def body_phi(body, j, w, k, h00, h10, h01, h11, out, off, n):
     """Translation of the first ``n`` modes at the station of a :func:`hermite_basis`.
 
@@ -98,13 +99,33 @@ def body_phi(body, j, w, k, h00, h10, h01, h11, out, off, n):
         out[off + m] = a + w * (b - a)
 
 
-@njit(cache=True)
-def _lerp(table, j, w, c):
-    a = table[j, c]
-    return a + w * (table[j + 1, c] - a)
+# Unsigned indices: numba adds a negative-index wrap-around (compare, add, select) to every
+# access with a signed index it cannot prove non-negative; the hot loops below index with
+# numpy unsigned integers (typed uint64, not as literals), which need none.
+U0 = np.uintp(0)
+U1 = np.uintp(1)
+U2 = np.uintp(2)
+_U3 = np.uintp(3)
+_U4 = np.uintp(4)
+_U_NMQ = np.uintp(N_MQ)
+_U_OMEGA = np.uintp(MQ_OMEGA)
+_U_ZETA = np.uintp(MQ_ZETA)
+_U_PHI_G = np.uintp(MQ_PHI_G)
+_U_TH_G = np.uintp(MQ_TH_G)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", fastmath={"contract"})
+def _lerp(row0, row1, c, w):
+    a = row0[c]
+    return a + w * (row1[c] - a)
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def _hermite(b0, b1, c, h00, h10, h01, h11):
+    return h00 * b0[c] + h10 * b0[c + U1] + h01 * b1[c] + h11 * b1[c + U1]
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
 def gimbal_deformation(modal, j, w, x, e0, n_f, symmetric):
     """Elastic translation and section rotation at the gimbal, summed over the modes.
 
@@ -112,51 +133,184 @@ def gimbal_deformation(modal, j, w, x, e0, n_f, symmetric):
     and of the yaw-plane modes (body-axis signs are applied by the caller). ``x[e0 + m]`` are the
     modal coordinates; with ``symmetric`` the yaw modes use the pitch-plane data.
     """
+    ju = np.uintp(j)
+    m0 = modal[ju]
+    m1 = modal[ju + U1]
+    nu = np.uintp(n_f)
+    ep = np.uintp(e0)
+    ey = ep + nu
     w_p = th_p = v_y = th_y = 0.0
-    for i in range(n_f):
-        c = i * N_MQ
-        ph = _lerp(modal, j, w, c + MQ_PHI_G)
-        th = _lerp(modal, j, w, c + MQ_TH_G)
-        w_p += ph * x[e0 + i]
-        th_p += th * x[e0 + i]
+    for i in range(nu):
+        c = i * _U_NMQ
+        ph = _lerp(m0, m1, c + _U_PHI_G, w)
+        th = _lerp(m0, m1, c + _U_TH_G, w)
+        w_p += ph * x[ep + i]
+        th_p += th * x[ep + i]
         if not symmetric:
-            c = (n_f + i) * N_MQ
-            ph = _lerp(modal, j, w, c + MQ_PHI_G)
-            th = _lerp(modal, j, w, c + MQ_TH_G)
-        v_y += ph * x[e0 + n_f + i]
-        th_y += th * x[e0 + n_f + i]
+            c = (nu + i) * _U_NMQ
+            ph = _lerp(m0, m1, c + _U_PHI_G, w)
+            th = _lerp(m0, m1, c + _U_TH_G, w)
+        v_y += ph * x[ey + i]
+        th_y += th * x[ey + i]
     return w_p, th_p, v_y, th_y
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", fastmath={"contract"})
 def modal_derivatives(modal, body, j, w, k, h00, h10, h01, h11, x, dx, e0, r0, n_f, symmetric,
-                      fz_g, my_g, fz_cp, fy_g, mz_g, fy_cp, q_out, q_off):
+                      fz_g, my_g, fz_cp, fy_g, mz_g, fy_cp, q_out, q_off, record):
     """Modal accelerations (Eq. 11) into ``dx``: the forces' work on each mode.
 
     Pitch modes are driven by the lateral force ``fz_g`` and the moment ``my_g`` at the gimbal
     and the lateral force ``fz_cp`` at the centre of pressure (whose station has the Hermite
     weights ``k, h..``); yaw modes by ``fy_g``, ``mz_g``, ``fy_cp``. Moments work through
-    -theta (pitch) and +theta (yaw). The generalised forces are written to ``q_out[q_off + m]``.
+    -theta (pitch) and +theta (yaw). With ``record`` the generalised forces are written to
+    ``q_out[q_off + m]``.
     """
-    for i in range(n_f):
-        for plane in range(2):
-            m = plane * n_f + i
-            if plane == 0 or not symmetric:
-                c = m * N_MQ
-                om = _lerp(modal, j, w, c + MQ_OMEGA)
-                ze = _lerp(modal, j, w, c + MQ_ZETA)
-                phg = _lerp(modal, j, w, c + MQ_PHI_G)
-                thg = _lerp(modal, j, w, c + MQ_TH_G)
-                b = 2 * m
-                pa = (h00 * body[j, k, b] + h10 * body[j, k, b + 1]
-                      + h01 * body[j, k + 1, b] + h11 * body[j, k + 1, b + 1])
-                pb = (h00 * body[j + 1, k, b] + h10 * body[j + 1, k, b + 1]
-                      + h01 * body[j + 1, k + 1, b] + h11 * body[j + 1, k + 1, b + 1])
-                phc = pa + w * (pb - pa)
-            if plane == 0:
-                q = fz_g * phg - my_g * thg + fz_cp * phc
-            else:
-                q = fy_g * phg + mz_g * thg + fy_cp * phc
-            q_out[q_off + m] = q
-            dx[e0 + m] = x[r0 + m]
-            dx[r0 + m] = q - 2.0 * ze * om * x[r0 + m] - om * om * x[e0 + m]
+    ju = np.uintp(j)
+    ku = np.uintp(k)
+    m0 = modal[ju]
+    m1 = modal[ju + U1]
+    b00 = body[ju, ku]             # [phi, sigma] of every mode at (fill j, station k) ...
+    b01 = body[ju, ku + U1]
+    b10 = body[ju + U1, ku]
+    b11 = body[ju + U1, ku + U1]
+    nu = np.uintp(n_f)
+    eu = np.uintp(e0)
+    ru = np.uintp(r0)
+    qu = np.uintp(q_off)
+    for i in range(nu):
+        # pitch-plane mode i
+        c = i * _U_NMQ
+        om = _lerp(m0, m1, c + _U_OMEGA, w)
+        ze = _lerp(m0, m1, c + _U_ZETA, w)
+        phg = _lerp(m0, m1, c + _U_PHI_G, w)
+        thg = _lerp(m0, m1, c + _U_TH_G, w)
+        b = U2 * i
+        pa = _hermite(b00, b01, b, h00, h10, h01, h11)
+        pb = _hermite(b10, b11, b, h00, h10, h01, h11)
+        phc = pa + w * (pb - pa)
+        q = fz_g * phg - my_g * thg + fz_cp * phc
+        if record:
+            q_out[qu + i] = q
+        dx[eu + i] = x[ru + i]
+        dx[ru + i] = q - 2.0 * ze * om * x[ru + i] - om * om * x[eu + i]
+        # yaw-plane mode i
+        m = nu + i
+        if not symmetric:
+            c = m * _U_NMQ
+            om = _lerp(m0, m1, c + _U_OMEGA, w)
+            ze = _lerp(m0, m1, c + _U_ZETA, w)
+            phg = _lerp(m0, m1, c + _U_PHI_G, w)
+            thg = _lerp(m0, m1, c + _U_TH_G, w)
+            b = U2 * m
+            pa = _hermite(b00, b01, b, h00, h10, h01, h11)
+            pb = _hermite(b10, b11, b, h00, h10, h01, h11)
+            phc = pa + w * (pb - pa)
+        q = fy_g * phg + mz_g * thg + fy_cp * phc
+        if record:
+            q_out[qu + m] = q
+        dx[eu + m] = x[ru + m]
+        dx[ru + m] = q - 2.0 * ze * om * x[ru + m] - om * om * x[eu + m]
+
+
+# --- the same modal equations on a per-run structure-of-arrays copy of the tables ------------------
+#
+# The kernel's tables interleave the quantities of a mode (modal[j, m N_MQ + q], body[j, k, 2m + c]),
+# which the loops over modes read with strides 6 and 2. The flight loop copies them once per run
+# into ``mw`` (modal_workspace) with each quantity contiguous over the modes, so that the loops below
+# run on whole vectors of modes; the arithmetic of every mode is the same as above, bit for bit.
+#
+# mw: modal rows, fill j:   [omega (M), zeta (M), phi_g (M), theta_g (M)]            (M = 2 n_f)
+#     then body rows, (j, k): [phi (M), sigma (M)]
+# msc (scratch, 5 M): the lerped omega, zeta, phi_g, theta_g, then phi at the centre of pressure.
+
+@njit(cache=True)
+def modal_workspace(modal, body, n_f):
+    """The structure-of-arrays copy ``mw`` of the modal tables and its scratch ``msc`` (see above)."""
+    n_fill = modal.shape[0]
+    n_x = body.shape[1]
+    m_all = 2 * n_f
+    mw = np.empty(n_fill * 4 * m_all + n_fill * n_x * 2 * m_all)
+    for j in range(n_fill):
+        for q in range(4):                    # MQ_OMEGA, MQ_ZETA, MQ_PHI_G, MQ_TH_G
+            for m in range(m_all):
+                mw[(j * 4 + q) * m_all + m] = modal[j, m * N_MQ + q]
+    b0 = n_fill * 4 * m_all
+    for j in range(n_fill):
+        for k in range(n_x):
+            for c in range(2):
+                for m in range(m_all):
+                    mw[b0 + ((j * n_x + k) * 2 + c) * m_all + m] = body[j, k, 2 * m + c]
+    return mw, np.zeros(5 * m_all)
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def gimbal_deformation_soa(mw, msc, j, w, x, e0, n_f, symmetric):
+    """:func:`gimbal_deformation` on the workspace; leaves the lerped omega, zeta, phi_g and
+    theta_g of every mode in ``msc`` for :func:`modal_derivatives_soa`."""
+    nu = np.uintp(n_f)
+    mu = nu + nu
+    r0 = np.uintp(j) * (_U4 * mu)
+    r1 = r0 + _U4 * mu
+    for c in range(_U4 * mu):                 # the whole row: contiguous
+        a = mw[r0 + c]
+        msc[c] = a + w * (mw[r1 + c] - a)
+    ep = np.uintp(e0)
+    ey = ep + nu
+    yo = U0 if symmetric else nu              # the yaw-plane modes' columns
+    w_p = th_p = v_y = th_y = 0.0
+    for i in range(nu):
+        ph = msc[U2 * mu + i]
+        th = msc[_U3 * mu + i]
+        w_p += ph * x[ep + i]
+        th_p += th * x[ep + i]
+        ph = msc[U2 * mu + yo + i]
+        th = msc[_U3 * mu + yo + i]
+        v_y += ph * x[ey + i]
+        th_y += th * x[ey + i]
+    return w_p, th_p, v_y, th_y
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def modal_derivatives_soa(mw, msc, n_fill, n_x, j, w, k, h00, h10, h01, h11, x, dx, e0, r0, n_f,
+                          symmetric, fz_g, my_g, fz_cp, fy_g, mz_g, fy_cp, q_out, q_off):
+    """:func:`modal_derivatives` on the workspace, after :func:`gimbal_deformation_soa` (whose
+    lerped quantities it reads from ``msc``); the generalised forces always go to ``q_out``."""
+    nu = np.uintp(n_f)
+    mu = nu + nu
+    count = nu if symmetric else mu
+    b0 = np.uintp(n_fill) * (_U4 * mu)
+    row = U2 * mu
+    p00 = b0 + (np.uintp(j) * np.uintp(n_x) + np.uintp(k)) * row
+    p01 = p00 + row
+    p10 = p00 + np.uintp(n_x) * row
+    p11 = p10 + row
+    for m in range(count):                    # phi at the centre of pressure
+        pa = h00 * mw[p00 + m] + h10 * mw[p00 + mu + m] + h01 * mw[p01 + m] + h11 * mw[p01 + mu + m]
+        pb = h00 * mw[p10 + m] + h10 * mw[p10 + mu + m] + h01 * mw[p11 + m] + h11 * mw[p11 + mu + m]
+        msc[_U4 * mu + m] = pa + w * (pb - pa)
+    eu = np.uintp(e0)
+    ru = np.uintp(r0)
+    qu = np.uintp(q_off)
+    yo = U0 if symmetric else nu
+    for i in range(nu):
+        om = msc[i]
+        ze = msc[mu + i]
+        phg = msc[U2 * mu + i]
+        thg = msc[_U3 * mu + i]
+        phc = msc[_U4 * mu + i]
+        q = fz_g * phg - my_g * thg + fz_cp * phc
+        q_out[qu + i] = q
+        dx[eu + i] = x[ru + i]
+        dx[ru + i] = q - 2.0 * ze * om * x[ru + i] - om * om * x[eu + i]
+        c = yo + i
+        om = msc[c]
+        ze = msc[mu + c]
+        phg = msc[U2 * mu + c]
+        thg = msc[_U3 * mu + c]
+        phc = msc[_U4 * mu + c]
+        q = fy_g * phg + mz_g * thg + fy_cp * phc
+        m = nu + i
+        q_out[qu + m] = q
+        dx[eu + m] = x[ru + m]
+        dx[ru + m] = q - 2.0 * ze * om * x[ru + m] - om * om * x[eu + m]

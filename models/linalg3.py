@@ -8,7 +8,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def mat_vec(a, off, x, y, z):
     """(a[off:off+9] as 3x3) @ (x, y, z)."""
     return (a[off] * x + a[off + 1] * y + a[off + 2] * z,
@@ -16,7 +16,7 @@ def mat_vec(a, off, x, y, z):
             a[off + 6] * x + a[off + 7] * y + a[off + 8] * z)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def mat_t_vec(a, off, x, y, z):
     """(a[off:off+9] as 3x3).T @ (x, y, z)."""
     return (a[off] * x + a[off + 3] * y + a[off + 6] * z,
@@ -24,13 +24,13 @@ def mat_t_vec(a, off, x, y, z):
             a[off + 2] * x + a[off + 5] * y + a[off + 8] * z)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def cross(ax, ay, az, bx, by, bz):
     """a x b."""
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def sym_mat_vec(ixx, iyy, izz, ixy, ixz, iyz, x, y, z):
     """Symmetric matrix [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]] @ (x, y, z)."""
     return (ixx * x + ixy * y + ixz * z,
@@ -38,7 +38,7 @@ def sym_mat_vec(ixx, iyy, izz, ixy, ixz, iyz, x, y, z):
             ixz * x + iyz * y + izz * z)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def sym_solve(ixx, iyy, izz, ixy, ixz, iyz, x, y, z):
     """Solve the symmetric 3x3 system [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]] u = b."""
     c00 = iyy * izz - iyz * iyz
@@ -53,17 +53,18 @@ def sym_solve(ixx, iyy, izz, ixy, ixz, iyz, x, y, z):
             (c02 * x + c12 * y + c22 * z) * inv_det)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def cos_sin(x):
     """(cos x, sin x); Taylor polynomials for |x| < 0.2 (small deflections), exact to round-off.
 
     The truncation errors, x^14 / 14! and x^13 / 13!, are below 2e-19 there.
     """
     if abs(x) < 0.2:
+        # (multiplications by the reciprocals: a division costs several multiplications)
         x2 = x * x
-        c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
-            1.0 - x2 / 90.0 * (1.0 - x2 / 132.0)))))
-        s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
-            1.0 - x2 / 110.0 * (1.0 - x2 / 156.0))))))
+        c = 1.0 - x2 * 0.5 * (1.0 - x2 * (1.0 / 12.0) * (1.0 - x2 * (1.0 / 30.0) * (
+            1.0 - x2 * (1.0 / 56.0) * (1.0 - x2 * (1.0 / 90.0) * (1.0 - x2 * (1.0 / 132.0))))))
+        s = x * (1.0 - x2 * (1.0 / 6.0) * (1.0 - x2 * (1.0 / 20.0) * (1.0 - x2 * (1.0 / 42.0) * (
+            1.0 - x2 * (1.0 / 72.0) * (1.0 - x2 * (1.0 / 110.0) * (1.0 - x2 * (1.0 / 156.0)))))))
         return c, s
     return math.cos(x), math.sin(x)

@@ -29,12 +29,12 @@ import math
 import numpy as np
 from numba import njit
 
+from models.bending import modal_workspace
 from models.fcs.fsw import fsw_tick
 from models.fcs.layout import N_FO, O_ERR, O_PHASE, PHASE_ASCENT, PHASE_COAST, S_T_MECO
 from models.sensors import hns_measure
-from sim.integrator import rk4_step
-from sim.layout import A_H, N_MEAS, N_U, U_DELTA, U_RELEASE, Z_HELD
-from sim.rhs import rhs
+from sim.integrator import RHS_ONLY, STEP, STEP_FROM_K1, TERMS_CACHE_SIZE, rk4_stages
+from sim.layout import A_H, N_MEAS, N_U, P_N_MODES, U_DELTA, U_RELEASE, Z_HELD
 
 STATUS_OK = 0            # reached the end condition
 STATUS_TIME = 1          # reached the last step before the end condition
@@ -86,8 +86,9 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
     k3 = np.empty(n)
     k4 = np.empty(n)
     xt = np.empty(n)
-    dxs = np.empty(n)
     aux = np.zeros(out_aux.shape[1])
+    mw, msc = modal_workspace(tab.modal, tab.mode_body, int(p[P_N_MODES]))
+    tc = np.full(TERMS_CACHE_SIZE, np.nan)
     noise = np.zeros(3)
     work = np.zeros(64)
     fo = np.zeros(N_FO)
@@ -121,13 +122,16 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
         # 1. sensor sampling into the delay line
         take = (i + d_sens) % every == 0
         pre = (d_sens + every - 1) // every if i == 0 else 0     # ticks whose sample precedes t = 0
+        k1_valid = False           # k1 and aux hold the right-hand side at (t, x, z, u)
         if take or pre > 0:
-            rhs(t, x, z, p, tab, u, noise, dxs, aux)
+            rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, RHS_ONLY, mw, msc,
+                       tc, 0.0)
+            k1_valid = True
             srow = n_samples if n_samples < n_sens else n_sens - 1
             n_samples += 1
             for _ in range(pre + (1 if take else 0)):
                 slot = (s_head + s_count) % cap_s
-                hns_measure(t, x, dxs, aux, p, tab, sens_noise[srow], sbuf[slot], work)
+                hns_measure(t, x, k1, aux, p, tab, sens_noise[srow], sbuf[slot], work)
                 s_count += 1
         # 2. flight-software tick
         if i % every == 0:
@@ -154,13 +158,17 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
         # 3. apply due commands
         while a_count > 0 and a_when[a_head] <= i:
             u[:] = abuf[a_head]
+            k1_valid = False
             a_head = (a_head + 1) % cap_a
             a_count -= 1
             if z[Z_HELD] != 0.0 and u[U_RELEASE] != 0.0:
                 z[Z_HELD] = 0.0             # the hold-down opens when its command arrives
         # 4. output
         if i % out_every == 0 and rows < out_t.size:
-            rhs(t, x, z, p, tab, u, noise, k1, aux)
+            if not k1_valid:
+                rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, RHS_ONLY, mw, msc,
+                       tc, 0.0)
+                k1_valid = True
             out_t[rows] = t
             out_x[rows, :] = x
             out_aux[rows, :] = aux
@@ -181,6 +189,12 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
         if i >= n_steps:
             break
         # 5. integrate
-        rk4_step(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux)
+        # (the first stage is not evaluated again when it has just been, with the same arguments)
+        if k1_valid:
+            rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, STEP_FROM_K1, mw, msc,
+                       tc, (i + 1) * h)
+        else:
+            rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, STEP, mw, msc,
+                       tc, (i + 1) * h)
         i += 1
     return rows, status, i * h

@@ -22,29 +22,161 @@ import numpy as np
 from numba import njit
 
 from models.attitude import normalize_quat
-from sim.layout import X_Q
-from sim.rhs import end_of_step, rhs
+from models.bending import modal_workspace
+from sim.layout import P_N_MODES, X_Q, X_R, X_V
+from sim.rhs import end_of_step, position_terms, rhs_body
 
 
-@njit(cache=True, _nrt=False, error_model="numpy")
-def rk4_step(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux):
-    """Advance ``x`` (in place) from ``t`` to ``t + h``; k1..k4, xt, aux are work arrays."""
+#: modes of :func:`rk4_stages` (numpy integers: numba types them as int64, not as literals, so
+#: one machine code serves every mode)
+RHS_ONLY = np.int64(0)       # evaluate the right-hand side at (t, x) into k1 (and aux), nothing else
+STEP = np.int64(1)           # one RK4 step
+STEP_FROM_K1 = np.int64(2)   # one RK4 step, k1 (and aux) already hold the right-hand side at (t, x)
+
+
+#: the terms cache of rk4_stages: two slots of [t, r_x, r_y, r_z, the 21 terms]
+TERMS_CACHE_SIZE = 50
+_SLOT_STEP = 0        # the first stage of a step (written by the step before)
+_SLOT_STAGE2 = 25     # the second stage (written by an RHS_ONLY evaluation)
+
+
+def terms_cache():
+    """A fresh (empty) terms cache for :func:`rk4_stages`."""
+    return np.full(TERMS_CACHE_SIZE, np.nan)
+
+
+@njit(cache=True, inline="always")
+def _cached_terms(tc, o):
+    return (tc[o + 0], tc[o + 1], tc[o + 2], tc[o + 3], tc[o + 4], tc[o + 5], tc[o + 6], tc[o + 7], tc[o + 8], tc[o + 9], tc[o + 10], tc[o + 11], tc[o + 12], tc[o + 13], tc[o + 14], tc[o + 15], tc[o + 16], tc[o + 17], tc[o + 18], tc[o + 19], tc[o + 20],
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _cache_terms(tc, o, t, rx, ry, rz, terms):
+    tc[o - 4] = t
+    tc[o - 3] = rx
+    tc[o - 2] = ry
+    tc[o - 1] = rz
+    tc[o + 0] = terms[0]
+    tc[o + 1] = terms[1]
+    tc[o + 2] = terms[2]
+    tc[o + 3] = terms[3]
+    tc[o + 4] = terms[4]
+    tc[o + 5] = terms[5]
+    tc[o + 6] = terms[6]
+    tc[o + 7] = terms[7]
+    tc[o + 8] = terms[8]
+    tc[o + 9] = terms[9]
+    tc[o + 10] = terms[10]
+    tc[o + 11] = terms[11]
+    tc[o + 12] = terms[12]
+    tc[o + 13] = terms[13]
+    tc[o + 14] = terms[14]
+    tc[o + 15] = terms[15]
+    tc[o + 16] = terms[16]
+    tc[o + 17] = terms[17]
+    tc[o + 18] = terms[18]
+    tc[o + 19] = terms[19]
+    tc[o + 20] = terms[20]
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
+def rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, mode, mw, msc, tc, t_after):
+    """The RK4 step with one inlined copy of the right-hand side, evaluated at each stage.
+
+    ``mode`` RHS_ONLY evaluates the right-hand side only (so one compiled function serves the
+    flight loop's sensor and output evaluations and its steps); STEP_FROM_K1 skips the first
+    stage when the caller has just evaluated it with the same arguments (the result is the
+    same, bit for bit). ``mw``, ``msc``: the modal tables' per-run workspace and scratch
+    (models.bending.modal_workspace: faster), or empty arrays.
+
+    The terms that depend on the time and position only (sim.rhs.position_terms: the geodetic
+    position, the atmosphere ...) of each stage are evaluated during the stage before it, whose
+    state gives the position (stage s+1 is at x_r + c k_s[X_R], and k_s[X_R] is stage s's
+    velocity): their long chain of dependent operations then overlaps with that stage's work.
+    The last stage evaluates those of the next step's first stage (at ``t_after``, the time the
+    caller will pass next), kept with their time and position in ``tc`` (:func:`terms_cache`, or
+    an empty array: no cache) and used only by an evaluation at exactly that time and position.
+    Every evaluation uses exactly the terms of its own time and position: the results are those
+    of sim.rhs.rhs, wherever the terms were computed.
+    """
     n = x.size
-    rhs(t, x, z, p, tab, u, noise, k1, aux)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * h * k1[i]
-    rhs(t + 0.5 * h, xt, z, p, tab, u, noise, k2, aux)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * h * k2[i]
-    rhs(t + 0.5 * h, xt, z, p, tab, u, noise, k3, aux)
-    for i in range(n):
-        xt[i] = x[i] + h * k3[i]
-    rhs(t + h, xt, z, p, tab, u, noise, k4, aux)
+    record = mode == RHS_ONLY      # the inner stages need no record in aux
+    s0 = 1 if mode == STEP_FROM_K1 else 0
+    s1 = 1 if mode == RHS_ONLY else 4
+    caching = tc.size > 0
+    # the first stage's terms
+    rxs, rys, rzs = x[X_R], x[X_R + 1], x[X_R + 2]
+    ts = t
+    o = _SLOT_STEP + 4
+    if s0 == 1:
+        c = 0.5 * h
+        rxs, rys, rzs = rxs + c * x[X_V], rys + c * x[X_V + 1], rzs + c * x[X_V + 2]
+        ts = t + 0.5 * h
+        o = _SLOT_STAGE2 + 4
+    if (caching and tc[o - 4] == ts and tc[o - 3] == rxs and tc[o - 2] == rys
+            and tc[o - 1] == rzs):
+        terms = _cached_terms(tc, o)
+    else:
+        terms = position_terms(ts, rxs, rys, rzs, p, tab.atmosphere, tab.wind_alt_m,
+                               tab.wind_ned_m_s)
+    xs = x
+    want = False
+    tn = 0.0
+    for s in range(s0, s1):
+        if s == 0:
+            ts, xs, k = t, x, k1
+        else:
+            if s == 1:
+                kp, c, ts, k = k1, 0.5 * h, t + 0.5 * h, k2
+            elif s == 2:
+                kp, c, ts, k = k2, 0.5 * h, t + 0.5 * h, k3
+            else:
+                kp, c, ts, k = k3, h, t + h, k4
+            for i in range(n):
+                xt[i] = x[i] + c * kp[i]
+            xt[X_R] = rxs              # (the position the terms were evaluated at)
+            xt[X_R + 1] = rys
+            xt[X_R + 2] = rzs
+            xs = xt
+        # the next stage's time and position
+        if s < 3:
+            want = s + 1 < s1 or caching
+            cn = 0.5 * h if s < 2 else h
+            tn = t + 0.5 * h if s < 2 else t + h
+            rxs = x[X_R] + cn * xs[X_V]
+            rys = x[X_R + 1] + cn * xs[X_V + 1]
+            rzs = x[X_R + 2] + cn * xs[X_V + 2]
+        else:                          # the next step's (k4[X_R] is this stage's velocity)
+            want = caching
+            c6 = h / 6.0
+            rxs = x[X_R] + c6 * (k1[X_R] + 2.0 * (k2[X_R] + k3[X_R]) + xs[X_V])
+            rys = x[X_R + 1] + c6 * (k1[X_R + 1] + 2.0 * (k2[X_R + 1] + k3[X_R + 1]) + xs[X_V + 1])
+            rzs = x[X_R + 2] + c6 * (k1[X_R + 2] + 2.0 * (k2[X_R + 2] + k3[X_R + 2]) + xs[X_V + 2])
+            tn = t_after
+        terms = rhs_body(ts, xs, z, p, tab, u, noise, k, aux, record, mw, msc, terms, True, tn, rxs,
+                         rys, rzs, want)
+    if mode == RHS_ONLY:
+        if want:
+            _cache_terms(tc, _SLOT_STAGE2 + 4, tn, rxs, rys, rzs, terms)
+        return
+    if want:
+        _cache_terms(tc, _SLOT_STEP + 4, tn, rxs, rys, rzs, terms)
     c = h / 6.0
     for i in range(n):
         x[i] += c * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    x[X_R] = rxs                       # (the position the cached terms were evaluated at)
+    x[X_R + 1] = rys
+    x[X_R + 2] = rzs
     normalize_quat(x[X_Q:X_Q + 4])
     end_of_step(x, z, p, u)
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
+def rk4_step(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux):
+    """Advance ``x`` (in place) from ``t`` to ``t + h``; k1..k4, xt, aux are work arrays."""
+    rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, STEP, aux[:0], aux[:0],
+               aux[:0], t + h)
 
 
 @njit(cache=True)
@@ -66,16 +198,23 @@ def propagate(x0, z0, t0, h, n_steps, every, p, tab, u, out_t, out_x, out_aux):
     xt = np.empty(n)
     noise = np.zeros(3)
     aux = np.zeros(out_aux.shape[1])
+    mw, msc = modal_workspace(tab.modal, tab.mode_body, int(p[P_N_MODES]))
+    tc = np.full(TERMS_CACHE_SIZE, np.nan)
     rows = 0
     for i in range(n_steps + 1):
         t = t0 + i * h
+        mode = STEP
         if i % every == 0 and rows < out_t.size:
-            rhs(t, x, z, p, tab, u, noise, k1, aux)          # fills aux for this exact state
+            # fills k1 and aux for this exact state: the step's first stage
+            rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, RHS_ONLY, mw, msc,
+                       tc, 0.0)
+            mode = STEP_FROM_K1
             out_t[rows] = t
             out_x[rows, :] = x
             out_aux[rows, :] = aux
             rows += 1
         if i == n_steps:
             break
-        rk4_step(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux)
+        rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, mode, mw, msc, tc,
+                   t0 + (i + 1) * h)
     return rows, x

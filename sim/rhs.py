@@ -30,15 +30,17 @@ propellant's motion inside the tanks are neglected.
 """
 import math
 
+import numpy as np
 from numba import njit
 
 from models.actuators import actuator_derivatives, actuator_stop, backlash
-from models.aero import bilinear_at, constant_coefficient_aero, grid_interval
+from models.aero import constant_coefficient_aero, grid_interval
 from models.atmosphere import us1976
-from models.attitude import dcm_from_quat
-from models.bending import gimbal_deformation, grid_index, hermite_basis, modal_derivatives
-from models.earth import dcm_ned_from_ecef, ecef_to_geodetic, gravitation, radii_of_curvature
-from models.linalg3 import cos_sin, cross, mat_t_vec, mat_vec, sym_mat_vec, sym_solve
+from models.bending import (U1, gimbal_deformation, gimbal_deformation_soa, grid_index,
+                            hermite_basis, modal_derivatives, modal_derivatives_soa)
+from models.earth import (ecef_to_geodetic, geodetic_part1, geodetic_part2, geodetic_part3, gravitation, radii_of_curvature,
+                          rotation_cos_sin)
+from models.linalg3 import cos_sin, cross, sym_mat_vec, sym_solve
 from models.propulsion import engine_level_rate, engine_thrust
 from models.turbulence import dryden_derivatives, dryden_intensity, dryden_output
 from models.wind import gust_1cos, wind_profile_ned
@@ -59,7 +61,7 @@ from sim.layout import (
 )
 
 
-@njit(cache=True, _nrt=False, error_model="numpy")
+@njit(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
 def rhs(t, x, z, p, tab, u, noise, dx, aux):
     """Evaluate dx/dt at time ``t`` (s) into ``dx``; record intermediates into ``aux``.
 
@@ -81,6 +83,144 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         Unit white-noise samples driving the turbulence filters over this step.
     dx, aux : float64 arrays
         Outputs.
+
+    The body is :func:`rhs_body`, which the integrator also inlines into its stage loop
+    (sim.integrator.rk4_stages): one copy of the physics, the same machine arithmetic.
+    """
+    rhs_body(t, x, z, p, tab, u, noise, dx, aux, True, aux[:0], aux[:0], NO_TERMS, False, 0.0, 0.0,
+             0.0, 0.0, False)
+
+
+# The terms that depend on the time and the position only (the Earth's rotation, the geodetic
+# position, gravitation, the atmosphere and the mean wind and gust) form a long chain of dependent
+# operations. The integrator knows the position of RK4 stage s+1 at the start of stage s, so the
+# right-hand side of stage s evaluates stage s+1's terms, in five pieces spread through its own
+# work: each piece's latency is covered by the work that follows it, and stage s+1 starts with its
+# terms ready. The pieces are exactly the operations of position_terms, in the same order.
+
+@njit(cache=True)
+def _piece1(t, rx, ry, rz, p):
+    omega = p[P_OMEGA_E]
+    theta = omega * t
+    ct, st = rotation_cos_sin(theta)
+    xe = ct * rx + st * ry                      # C_EI r_I
+    ye = -st * rx + ct * ry
+    ze = rz
+    if p[P_GRAVITY] == GRAVITY_NONE:
+        gx = gy = gz = 0.0
+    else:
+        j2 = p[P_J2] if p[P_GRAVITY] == GRAVITY_J2 else 0.0
+        gx, gy, gz = gravitation(rx, ry, rz, p[P_GM], j2, p[P_R_J2])
+    e2 = p[P_E2]
+    if e2 == 0.0:
+        slat, clat, slon, clon, h = ecef_to_geodetic(xe, ye, ze, p[P_A], e2)
+        return (theta, ct, st, xe, ye, ze, slat, clat, slon, clon, h, gx, gy, gz, 0.0, 0.0, 0.0,
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+    rho, q, r, s = geodetic_part1(xe, ye, ze, p[P_A], e2)
+    return (theta, ct, st, xe, ye, ze, 0.0, 0.0, 0.0, 0.0, 0.0, gx, gy, gz, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, rho, q, r, s, 0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True)
+def _piece2(c, p):
+    if c[28] != 0.0:
+        return c
+    u, v, w = geodetic_part2(c[22], c[23], c[24], p[P_E2])
+    return c[:25] + (u, v, w) + c[28:]
+
+
+@njit(cache=True)
+def _piece3(c, p):
+    if c[28] != 0.0:
+        return c
+    slat, clat, slon, clon, h = geodetic_part3(c[3], c[4], c[5], c[21], c[25], c[26], c[27], p[P_E2])
+    return c[:6] + (slat, clat, slon, clon, h) + c[11:]
+
+
+@njit(cache=True)
+def _piece4(c, p, t_atmosphere):
+    h = c[10]
+    if p[P_ATMOSPHERE] == ATMOSPHERE_US1976:
+        temp, press, rho, sound = us1976(h, t_atmosphere)
+    else:
+        temp, press, rho, sound = 0.0, 0.0, 0.0, 1.0
+    return c[:14] + (temp, press, rho, sound) + c[18:]
+
+
+@njit(cache=True)
+def _piece5(c, p, t_wind_alt_m, t_wind_ned_m_s):
+    h = c[10]
+    wn, we, wd = wind_profile_ned(h, t_wind_alt_m, t_wind_ned_m_s)
+    if p[P_GUST] != 0.0:
+        g = gust_1cos(h, p[P_GUST_H0], p[P_GUST_LENGTH], p[P_GUST_AMP])
+        wn += g * p[P_GUST_DIR]
+        we += g * p[P_GUST_DIR + 1]
+    return c[:18] + (wn, we, wd) + c[21:]
+
+
+@njit(cache=True)
+def position_terms(t, rx, ry, rz, p, t_atmosphere, t_wind_alt_m, t_wind_ned_m_s):
+    """The 29-entry carry of the five pieces, all evaluated (entries 0-20: the terms)."""
+    c = _piece1(t, rx, ry, rz, p)
+    c = _piece2(c, p)
+    c = _piece3(c, p)
+    c = _piece4(c, p, t_atmosphere)
+    return _piece5(c, p, t_wind_alt_m, t_wind_ned_m_s)
+
+
+NO_TERMS = (0.0,) * 29
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def total_angle_of_attack(cross_flow, u):
+    """``atan2(cross_flow, u)`` (cross_flow >= 0), to round-off.
+
+    Below 0.1 (5.7 deg, the powered ascent) the Taylor series of atan in ``cross_flow / u``,
+    whose truncation error (x^17 / 17, relative) is below 6e-18; the library function beyond.
+    """
+    if u > 0.0 and cross_flow <= 0.1 * u:
+        r = cross_flow / u
+        r2 = r * r
+        return r * (1.0 - r2 * (1.0 / 3.0 - r2 * (1.0 / 5.0 - r2 * (1.0 / 7.0 - r2 * (
+            1.0 / 9.0 - r2 * (1.0 / 11.0 - r2 * (1.0 / 13.0 - r2 * (1.0 / 15.0))))))))
+    return math.atan2(cross_flow, u)
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def _actuator_and_backlash(rod, rate, cmd, held, omega, zeta, rate_limit, limit, play, dx, i):
+    """One TVC actuator's derivatives into ``dx[i], dx[i + 1]``; returns the nozzle angle after
+    the backlash and the nozzle's angular acceleration seen by the vehicle (tail-wags-dog: zero
+    while the rod moves inside the play)."""
+    dd, dr = actuator_derivatives(rod, rate, cmd, omega, zeta, rate_limit, limit)
+    dx[i] = dd
+    dx[i + 1] = dr
+    nozzle = backlash(held, rod, play)
+    engaged = abs(nozzle - held) > 0.0 or play == 0.0
+    return nozzle, (dr if engaged else 0.0)
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def _uidx(i):
+    return np.uintp(i)
+
+
+@njit(cache=True, inline="always", fastmath={"contract"})
+def _bilinear(z, iu, ti, ju, tj):
+    """:func:`models.aero.bilinear_at` with unsigned cell indices (no wrap-around code)."""
+    a = (1.0 - tj) * z[iu, ju] + tj * z[iu, ju + U1]
+    b = (1.0 - tj) * z[iu + U1, ju] + tj * z[iu + U1, ju + U1]
+    return (1.0 - ti) * a + ti * b
+
+
+@njit(cache=True, _nrt=False, error_model="numpy", inline="always", fastmath={"contract"})
+def rhs_body(t, x, z, p, tab, u, noise, dx, aux, record, mw, msc, terms, have_terms, t_next,
+             rx_next, ry_next, rz_next, want_next):
+    """:func:`rhs`; ``aux`` is written only when ``record`` (the integrator's inner stages do not
+    need it: outputs and sensors read it after an evaluation that records). ``mw`` and ``msc``
+    are the modal tables' per-run workspace and its scratch (models.bending.modal_workspace), or
+    empty: the same modal equations, on the tables as they are.
+
+    Intermediates live in local variables; ``aux`` is only written, never read back.
     """
     # the tables, unpacked once (array fields of a tuple cost a reference count at every use)
     t_mci = tab.mci
@@ -103,8 +243,15 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
     r0 = X_ETA + 2 * n_f
     modes = p[P_MODES] != 0.0 and n_f > 0
 
-    # 1. mass properties ------------------------------------------------------------------------
+    # the rigid-body state, read once
+    rx, ry, rz = x[X_R], x[X_R + 1], x[X_R + 2]
+    vx, vy, vz = x[X_V], x[X_V + 1], x[X_V + 2]
+    q0, q1, q2, q3 = x[X_Q], x[X_Q + 1], x[X_Q + 2], x[X_Q + 3]
+    wx, wy, wz = x[X_W], x[X_W + 1], x[X_W + 2]
     mass = x[X_M]
+    level = x[X_ENGINE]
+
+    # 1. mass properties ------------------------------------------------------------------------
     cg_y = p[P_CG_Y]
     cg_z = p[P_CG_Z]
     if p[P_MASS_MODEL] == MASS_TABLE:
@@ -117,15 +264,18 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         n_fill = t_mci.shape[0]
         fill_step = p[P_FILL_GRID + 1]
         jf, wf = grid_index(fill, p[P_FILL_GRID], fill_step, n_fill)
-        mci = t_mci
-        x_cg = mci[jf, 0] + wf * (mci[jf + 1, 0] - mci[jf, 0])
-        ixx = mci[jf, 1] + wf * (mci[jf + 1, 1] - mci[jf, 1])
-        iyy = mci[jf, 2] + wf * (mci[jf + 1, 2] - mci[jf, 2])
-        izz = mci[jf, 3] + wf * (mci[jf + 1, 3] - mci[jf, 3])
+        jfu = _uidx(jf)
+        mc0 = t_mci[jfu]
+        mc1 = t_mci[jfu + U1]
+        x_cg = mc0[0] + wf * (mc1[0] - mc0[0])
+        ixx = mc0[1] + wf * (mc1[1] - mc0[1])
+        iyy = mc0[2] + wf * (mc1[2] - mc0[2])
+        izz = mc0[3] + wf * (mc1[3] - mc0[3])
         # d(I)/d(fill), for the inertia rate I' = dI/dfill * dfill/dt
-        dixx = (mci[jf + 1, 1] - mci[jf, 1]) / fill_step
-        diyy = (mci[jf + 1, 2] - mci[jf, 2]) / fill_step
-        dizz = (mci[jf + 1, 3] - mci[jf, 3]) / fill_step
+        inv_step = 1.0 / fill_step
+        dixx = (mc1[1] - mc0[1]) * inv_step
+        diyy = (mc1[2] - mc0[2]) * inv_step
+        dizz = (mc1[3] - mc0[3]) * inv_step
         ixy = ixz = iyz = 0.0
     else:
         prop = 1.0
@@ -135,42 +285,29 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         ixx, iyy, izz = p[P_INERTIA], p[P_INERTIA + 1], p[P_INERTIA + 2]
         ixy, ixz, iyz = p[P_INERTIA + 3], p[P_INERTIA + 4], p[P_INERTIA + 5]
         dixx = diyy = dizz = 0.0
-    aux[A_FILL] = fill
-    aux[A_X_CG] = x_cg
 
-    # 2. Earth ------------------------------------------------------------------------------------
-    rx, ry, rz = x[X_R], x[X_R + 1], x[X_R + 2]
-    vx, vy, vz = x[X_V], x[X_V + 1], x[X_V + 2]
+    # 2. Earth, 3. atmosphere, mean wind and gust: precomputed by the integrator, or here -----------
+    if have_terms:
+        cur = terms
+    else:
+        cur = position_terms(t, rx, ry, rz, p, t_atmosphere, t_wind_alt_m, t_wind_ned_m_s)
+    (theta, ct, st, xe, ye, ze, slat, clat, slon, clon, h, gx, gy, gz, temp, press, rho, sound,
+     wn, we, wd) = cur[:21]
+    # the next stage's terms, piece 1 of 5
+    nxt = NO_TERMS
+    if want_next:
+        nxt = _piece1(t_next, rx_next, ry_next, rz_next, p)
     omega = p[P_OMEGA_E]
-    theta = omega * t
-    if theta == aux[A_T_ROT] and aux[A_COS_ROT] != 0.0:
-        ct, st = aux[A_COS_ROT], aux[A_SIN_ROT]          # RK4 stages 2 and 3 share their time
-    else:
-        ct, st = math.cos(theta), math.sin(theta)
-        aux[A_COS_ROT] = ct
-        aux[A_SIN_ROT] = st
-    aux[A_T_ROT] = theta
-    xe = ct * rx + st * ry                      # C_EI r_I
-    ye = -st * rx + ct * ry
-    ze = rz
-    aux[A_R_E] = xe
-    aux[A_R_E + 1] = ye
-    aux[A_R_E + 2] = ze
-    slat, clat, slon, clon, h = ecef_to_geodetic(xe, ye, ze, p[P_A], p[P_E2])
-    aux[A_SIN_LAT] = slat
-    aux[A_COS_LAT] = clat
-    aux[A_SIN_LON] = slon
-    aux[A_COS_LON] = clon
-    aux[A_H] = h
-    dcm_ned_from_ecef(slat, clat, slon, clon, aux, A_C_NE)
-    if p[P_GRAVITY] == GRAVITY_NONE:
-        gx = gy = gz = 0.0
-    else:
-        j2 = p[P_J2] if p[P_GRAVITY] == GRAVITY_J2 else 0.0
-        gx, gy, gz = gravitation(rx, ry, rz, p[P_GM], j2, p[P_R_J2])
-    aux[A_G_I] = gx
-    aux[A_G_I + 1] = gy
-    aux[A_G_I + 2] = gz
+    # C_NE (NED components from Earth-fixed ones), row-major (models.earth.dcm_ned_from_ecef)
+    n00 = -slat * clon
+    n01 = -slat * slon
+    n02 = clat
+    n10 = -slon
+    n11 = clon
+    n12 = 0.0
+    n20 = -clat * clon
+    n21 = -clat * slon
+    n22 = -slat
 
     # velocity relative to the Earth, in I, E and N axes
     vrx = vx + omega * ry                       # v_I - omega x r_I
@@ -179,36 +316,31 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
     vex = ct * vrx + st * vry                   # C_EI (v_I - omega x r_I)
     vey = -st * vrx + ct * vry
     vez = vrz
-    vn, ve, vd = mat_vec(aux, A_C_NE, vex, vey, vez)
-    aux[A_V_E_N] = vn
-    aux[A_V_E_N + 1] = ve
-    aux[A_V_E_N + 2] = vd
-
-    # 3. atmosphere, mean wind, gust, turbulence ----------------------------------------------------
-    if p[P_ATMOSPHERE] == ATMOSPHERE_US1976:
-        temp, press, rho, sound = us1976(h, t_atmosphere)
-    else:
-        temp, press, rho, sound = 0.0, 0.0, 0.0, 1.0
-    aux[A_TEMPERATURE] = temp
-    aux[A_PRESSURE] = press
-    aux[A_RHO] = rho
-    aux[A_SOUND] = sound
-    wn, we, wd = wind_profile_ned(h, t_wind_alt_m, t_wind_ned_m_s)
-    if p[P_GUST] != 0.0:
-        g = gust_1cos(h, p[P_GUST_H0], p[P_GUST_LENGTH], p[P_GUST_AMP])
-        wn += g * p[P_GUST_DIR]
-        we += g * p[P_GUST_DIR + 1]
-    aux[A_WIND_N] = wn
-    aux[A_WIND_N + 1] = we
-    aux[A_WIND_N + 2] = wd
+    vn = n00 * vex + n01 * vey + n02 * vez
+    ve = n10 * vex + n11 * vey + n12 * vez
+    vd = n20 * vex + n21 * vey + n22 * vez
 
     # 4. air-relative velocity and air data -----------------------------------------------------------
-    dcm_from_quat(x, X_Q, aux, A_C_BI)
-    axe, aye, aze = mat_t_vec(aux, A_C_NE, vn - wn, ve - we, vd - wd)   # C_EN v_air_N
-    axi = ct * axe - st * aye                                            # C_IE v_air_E
+    # C_BI from q_BI, row-major (models.attitude.dcm_from_quat)
+    b00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+    b01 = 2.0 * (q1 * q2 + q0 * q3)
+    b02 = 2.0 * (q1 * q3 - q0 * q2)
+    b10 = 2.0 * (q1 * q2 - q0 * q3)
+    b11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+    b12 = 2.0 * (q2 * q3 + q0 * q1)
+    b20 = 2.0 * (q1 * q3 + q0 * q2)
+    b21 = 2.0 * (q2 * q3 - q0 * q1)
+    b22 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    an, ae, ad = vn - wn, ve - we, vd - wd
+    axe = n00 * an + n10 * ae + n20 * ad        # C_EN v_air_N
+    aye = n01 * an + n11 * ae + n21 * ad
+    aze = n02 * an + n12 * ae + n22 * ad
+    axi = ct * axe - st * aye                   # C_IE v_air_E
     ayi = st * axe + ct * aye
     azi = aze
-    ub, vb, wb = mat_vec(aux, A_C_BI, axi, ayi, azi)
+    ub = b00 * axi + b01 * ayi + b02 * azi
+    vb = b10 * axi + b11 * ayi + b12 * azi
+    wb = b20 * axi + b21 * ayi + b22 * azi
     tu = tv = tw = 0.0
     if p[P_TURBULENCE] != 0.0:
         v_turb = math.sqrt(ub * ub + vb * vb + wb * wb)     # floored inside the filters
@@ -219,32 +351,25 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
     else:
         for k in range(5):
             dx[X_TURB + k] = 0.0
-    aux[A_TURB_B] = tu
-    aux[A_TURB_B + 1] = tv
-    aux[A_TURB_B + 2] = tw
     ub -= tu                      # the air moves with the turbulence: the vehicle's air-relative
     vb -= tv                      # velocity is reduced by it
     wb -= tw
-    aux[A_V_AIR_B] = ub
-    aux[A_V_AIR_B + 1] = vb
-    aux[A_V_AIR_B + 2] = wb
     cross_flow = math.sqrt(vb * vb + wb * wb)
-    airspeed = math.sqrt(ub * ub + cross_flow * cross_flow)
+    airspeed = math.sqrt(ub * ub + vb * vb + wb * wb)
     qbar = 0.5 * rho * airspeed * airspeed
-    alpha = math.atan2(cross_flow, ub)
-    aux[A_AIRSPEED] = airspeed
-    aux[A_MACH] = airspeed / sound
-    aux[A_QBAR] = qbar
-    aux[A_ALPHA] = alpha
-    aux[A_QALPHA] = qbar * alpha
+    alpha = total_angle_of_attack(cross_flow, ub)
+    mach = airspeed * (1.0 / sound)      # (the reciprocal of the speed of sound is ready first)
+
+    if want_next:
+        nxt = _piece2(nxt, p)
 
     # 5. aerodynamics -------------------------------------------------------------------------------
-    wx, wy, wz = x[X_W], x[X_W + 1], x[X_W + 2]
     fx = fy = fz = 0.0            # total non-gravitational force, body axes
     mx = my = mz = 0.0            # total moment about the centre of mass
     fax = fay = faz = 0.0
     max_ = may = maz = 0.0
     x_cp = x_cg
+    cn = ca = 0.0
     if p[P_AERO] == AERO_CONSTANT:
         px, py, pz = wx, wy, wz   # body rates seen by the damping derivatives
         if p[P_DAMPING_RATES] == RATES_NED:
@@ -252,32 +377,37 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
             tn = omega * clat + ve / (n_rad + h)           # w_NI_N = w_EI_N + w_NE_N
             te = -vn / (m_rad + h)
             td = -omega * slat - ve * slat / (clat * (n_rad + h))
-            tex, tey, tez = mat_t_vec(aux, A_C_NE, tn, te, td)
+            tex = n00 * tn + n10 * te + n20 * td
+            tey = n01 * tn + n11 * te + n21 * td
+            tez = n02 * tn + n12 * te + n22 * td
             tix = ct * tex - st * tey
             tiy = st * tex + ct * tey
-            tbx, tby, tbz = mat_vec(aux, A_C_BI, tix, tiy, tez)
+            tbx = b00 * tix + b01 * tiy + b02 * tez
+            tby = b10 * tix + b11 * tiy + b12 * tez
+            tbz = b20 * tix + b21 * tiy + b22 * tez
             px, py, pz = wx - tbx, wy - tby, wz - tbz
         fax, fay, faz, max_, may, maz = constant_coefficient_aero(
             ub, vb, wb, airspeed, rho, px, py, pz, p[P_S_REF], p[P_B_REF], p[P_C_REF],
             p[P_CD], p[P_CLP], p[P_CMQ], p[P_CNR])
     elif p[P_AERO] == AERO_TABLE:
-        im, tm = grid_interval(t_aero_mach, aux[A_MACH])
+        im, tm = grid_interval(t_aero_mach, mach)
         ia, ta = grid_interval(t_aero_alpha, alpha)
-        cn = bilinear_at(t_aero_cn, im, tm, ia, ta)
-        ca = bilinear_at(t_aero_ca, im, tm, ia, ta)
-        x_cp = bilinear_at(t_aero_xcp, im, tm, ia, ta)
+        imu = _uidx(im)
+        iau = _uidx(ia)
+        cn = _bilinear(t_aero_cn, imu, tm, iau, ta)
+        ca = _bilinear(t_aero_ca, imu, tm, iau, ta)
+        x_cp = _bilinear(t_aero_xcp, imu, tm, iau, ta)
         # engine burning: base drag only on the annulus outside the nozzle exit (the exit-plane
         # pressure is in the thrust, F_vac - p A_e); blended with the engine level
-        level = min(max(x[X_ENGINE], 0.0), 1.0)
-        if level > 0.0:
-            ca += level * (bilinear_at(t_aero_ca_on, im, tm, ia, ta) - ca)
-        aux[A_CN] = cn
-        aux[A_CA] = ca
+        lev = min(max(level, 0.0), 1.0)
+        if lev > 0.0:
+            ca += lev * (_bilinear(t_aero_ca_on, imu, tm, iau, ta) - ca)
         qs = qbar * p[P_S_REF]
         fax = -qs * ca
         if cross_flow > 0.0:
-            fay = -qs * cn * vb / cross_flow
-            faz = -qs * cn * wb / cross_flow
+            inv_cf = 1.0 / cross_flow       # (ready long before cn)
+            fay = -qs * cn * vb * inv_cf
+            faz = -qs * cn * wb * inv_cf
         max_, may, maz = cross(x_cp - x_cg, -cg_y, -cg_z, fax, fay, faz)
         # pitch and yaw damping: Cmq of the table about its station x_ref, moved to the centre
         # of mass with the small-angle normal-force slope of the nearer end (docs/aero.md):
@@ -286,21 +416,15 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
             d_ref = p[P_D_REF]
             col = 1 if alpha < 0.5 * math.pi else t_aero_alpha.size - 2
             end = 0.0 if col == 1 else math.pi
-            slope = ((1.0 - tm) * t_aero_cn[im, col] + tm * t_aero_cn[im + 1, col]) / abs(
-                t_aero_alpha[col] - end)
+            colu = _uidx(col)
+            slope = ((1.0 - tm) * t_aero_cn[imu, colu] + tm * t_aero_cn[imu + U1, colu]) / abs(
+                t_aero_alpha[colu] - end)
             x_ref = p[P_X_CMQ]
-            cmq = (bilinear_at(t_aero_cmq, im, tm, ia, ta) - 2.0 / (d_ref * d_ref) * slope * (
+            cmq = (_bilinear(t_aero_cmq, imu, tm, iau, ta) - 2.0 / (d_ref * d_ref) * slope * (
                 (x_cp - x_cg) ** 2 - (x_cp - x_ref) ** 2))
-            kq = qbar * p[P_S_REF] * d_ref * d_ref * cmq / (2.0 * airspeed)
+            kq = qbar * p[P_S_REF] * d_ref * d_ref * cmq * (0.5 / airspeed)
             may += kq * wy
             maz += kq * wz
-    aux[A_X_CP] = x_cp
-    aux[A_F_AERO_B] = fax
-    aux[A_F_AERO_B + 1] = fay
-    aux[A_F_AERO_B + 2] = faz
-    aux[A_M_AERO_B] = max_
-    aux[A_M_AERO_B + 1] = may
-    aux[A_M_AERO_B + 2] = maz
     fx += fax
     fy += fay
     fz += faz
@@ -314,9 +438,17 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
     symmetric = p[P_MODES_SYMMETRIC] != 0.0
     rot_g_p = rot_g_y = 0.0        # sum theta eta at the gimbal, pitch and yaw planes
     disp_g_p = disp_g_y = 0.0      # sum phi eta at the gimbal
+    soa = mw.size > 0
     if modes:
-        disp_g_p, rot_g_p, disp_g_y, rot_g_y = gimbal_deformation(t_modal, jf, wf, x, e0, n_f,
-                                                                   symmetric)
+        if soa:
+            disp_g_p, rot_g_p, disp_g_y, rot_g_y = gimbal_deformation_soa(mw, msc, jf, wf, x, e0,
+                                                                           n_f, symmetric)
+        else:
+            disp_g_p, rot_g_p, disp_g_y, rot_g_y = gimbal_deformation(t_modal, jf, wf, x, e0, n_f,
+                                                                       symmetric)
+
+    if want_next:
+        nxt = _piece3(nxt, p)
 
     # 6. propulsion ---------------------------------------------------------------------------------
     ftx = fty = ftz = 0.0          # thrust (with the nozzle reaction) in body axes
@@ -324,9 +456,10 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
     twd_p = twd_y = 0.0            # nozzle angular accelerations (tail-wags-dog)
     c_twd_y = c_twd_z = 0.0        # nozzle reaction couple
     f_twd_y = f_twd_z = 0.0        # nozzle reaction force at the gimbal
+    nozzle_p = nozzle_y = 0.0
+    d_p = d_y = 0.0
     l_gx = p[P_X_GIMBAL] - x_cg
     if p[P_ENGINE] != 0.0:
-        level = x[X_ENGINE]
         level_cmd = u[U_ENGINE]
         if mass <= p[P_MASS_DRY]:
             level_cmd = 0.0         # usable propellant exhausted
@@ -334,24 +467,17 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         thrust, mdot = engine_thrust(level, press, p[P_THRUST_VAC], p[P_ISP_VAC], p[P_EXIT_AREA])
         if mass <= p[P_MASS_DRY]:
             mdot = 0.0
-        # actuators and backlash
-        for a in range(2):
-            dd, dr = actuator_derivatives(x[X_ACT + 2 * a], x[X_ACT + 2 * a + 1], u[U_DELTA + a],
-                                          p[P_ACT_OMEGA + a], p[P_ACT_ZETA + a], p[P_ACT_RATE + a],
-                                          p[P_ACT_LIMIT + a])
-            dx[X_ACT + 2 * a] = dd
-            dx[X_ACT + 2 * a + 1] = dr
-            nozzle = backlash(z[Z_NOZZLE + a], x[X_ACT + 2 * a], p[P_BACKLASH + a])
-            aux[A_NOZZLE + a] = nozzle
-            engaged = abs(nozzle - z[Z_NOZZLE + a]) > 0.0 or p[P_BACKLASH + a] == 0.0
-            if a == 0:
-                twd_p = dr if engaged else 0.0
-            else:
-                twd_y = dr if engaged else 0.0
-        d_p = aux[A_NOZZLE] + p[P_MISALIGN] + rot_g_p          # local structure rotation
-        d_y = aux[A_NOZZLE + 1] + p[P_MISALIGN + 1] - rot_g_y  # adds to the deflection
-        aux[A_DELTA_EFF] = d_p
-        aux[A_DELTA_EFF + 1] = d_y
+        # actuators and backlash, pitch then yaw (written out: ``p`` may be a tuple, indexed
+        # by constants only)
+        nozzle_p, twd_p = _actuator_and_backlash(
+            x[X_ACT], x[X_ACT + 1], u[U_DELTA], z[Z_NOZZLE], p[P_ACT_OMEGA], p[P_ACT_ZETA],
+            p[P_ACT_RATE], p[P_ACT_LIMIT], p[P_BACKLASH], dx, X_ACT)
+        nozzle_y, twd_y = _actuator_and_backlash(
+            x[X_ACT + 2], x[X_ACT + 3], u[U_DELTA + 1], z[Z_NOZZLE + 1], p[P_ACT_OMEGA + 1],
+            p[P_ACT_ZETA + 1], p[P_ACT_RATE + 1], p[P_ACT_LIMIT + 1], p[P_BACKLASH + 1], dx,
+            X_ACT + 2)
+        d_p = nozzle_p + p[P_MISALIGN] + rot_g_p          # local structure rotation
+        d_y = nozzle_y + p[P_MISALIGN + 1] - rot_g_y      # adds to the deflection
         cp_, sp_ = cos_sin(d_p)
         cy_, sy_ = cos_sin(d_y)
         ftx = thrust * cp_ * cy_
@@ -378,11 +504,6 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         dx[X_ENGINE] = 0.0
         for k in range(4):
             dx[X_ACT + k] = 0.0
-    aux[A_THRUST] = thrust
-    aux[A_MDOT] = mdot
-    aux[A_F_THRUST_B] = ftx
-    aux[A_F_THRUST_B + 1] = fty
-    aux[A_F_THRUST_B + 2] = ftz
 
     # RCS thrusters
     n_rcs = t_rcs.shape[0]
@@ -400,12 +521,21 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
             my += rmy
             mz += rmz
 
+    if want_next:
+        nxt = _piece4(nxt, p, t_atmosphere)
+
     # 7. bending: generalised forces and modal equations ----------------------------------------------
     if modes:
         n_x = t_mode_body.shape[1]
         kc, c00, c10, c01, c11 = hermite_basis(x_cp, bx0, bdx, n_x)
-        modal_derivatives(t_modal, t_mode_body, jf, wf, kc, c00, c10, c01, c11, x, dx, e0, r0,
-                          n_f, symmetric, ftz, c_twd_y, faz, fty, c_twd_z, fay, aux, A_Q_GEN)
+        if soa:
+            modal_derivatives_soa(mw, msc, t_modal.shape[0], n_x, jf, wf, kc, c00, c10, c01, c11,
+                                  x, dx, e0, r0, n_f, symmetric, ftz, c_twd_y, faz, fty, c_twd_z,
+                                  fay, aux, A_Q_GEN)
+        else:
+            modal_derivatives(t_modal, t_mode_body, jf, wf, kc, c00, c10, c01, c11, x, dx, e0, r0,
+                              n_f, symmetric, ftz, c_twd_y, faz, fty, c_twd_z, fay, aux, A_Q_GEN,
+                              record)
         for r in range(n_rcs):     # RCS thrusters: lateral forces at their station
             c = u[U_RCS + r] if r < 4 else 0.0
             if c > 0.0:
@@ -419,28 +549,111 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
                           + r01 * t_mode_body[jf + 1, kr + 1, m] + r11 * t_mode_body[jf + 1, kr + 1, m + 1])
                     lateral = t_rcs[r, 5] if k < n_f else t_rcs[r, 4]
                     q_r = f_r * lateral * (a + wf * (bb - a))
-                    aux[A_Q_GEN + k] += q_r
+                    if record:
+                        aux[A_Q_GEN + k] += q_r
                     dx[r0 + k] += q_r
     else:
         for k in range(2 * n_f):
             dx[e0 + k] = 0.0
             dx[r0 + k] = 0.0
-            aux[A_Q_GEN + k] = 0.0
+            if record:
+                aux[A_Q_GEN + k] = 0.0
+
+    if want_next:
+        nxt = _piece5(nxt, p, t_wind_alt_m, t_wind_ned_m_s)
 
     # 8. equations of motion ---------------------------------------------------------------------------
-    aux[A_F_B] = fx
-    aux[A_F_B + 1] = fy
-    aux[A_F_B + 2] = fz
     if p[P_JET_DAMPING] != 0.0 and mdot > 0.0:
         le = p[P_X_EXIT] - x_cg
         dfill = -mdot / prop                        # d(fill)/dt
         mx -= dixx * dfill * wx
         my -= diyy * dfill * wy + mdot * le * le * wy
         mz -= dizz * dfill * wz + mdot * le * le * wz
-    aux[A_M_B] = mx
-    aux[A_M_B + 1] = my
-    aux[A_M_B + 2] = mz
-    q0, q1, q2, q3 = x[X_Q], x[X_Q + 1], x[X_Q + 2], x[X_Q + 3]
+
+    if record:
+        # the record of this evaluation (sim.layout A_*): every output is what the dynamics used
+        aux[A_FILL] = fill
+        aux[A_X_CG] = x_cg
+        aux[A_T_ROT] = theta
+        aux[A_COS_ROT] = ct
+        aux[A_SIN_ROT] = st
+        aux[A_R_E] = xe
+        aux[A_R_E + 1] = ye
+        aux[A_R_E + 2] = ze
+        aux[A_SIN_LAT] = slat
+        aux[A_COS_LAT] = clat
+        aux[A_SIN_LON] = slon
+        aux[A_COS_LON] = clon
+        aux[A_H] = h
+        aux[A_C_NE] = n00
+        aux[A_C_NE + 1] = n01
+        aux[A_C_NE + 2] = n02
+        aux[A_C_NE + 3] = n10
+        aux[A_C_NE + 4] = n11
+        aux[A_C_NE + 5] = n12
+        aux[A_C_NE + 6] = n20
+        aux[A_C_NE + 7] = n21
+        aux[A_C_NE + 8] = n22
+        aux[A_G_I] = gx
+        aux[A_G_I + 1] = gy
+        aux[A_G_I + 2] = gz
+        aux[A_V_E_N] = vn
+        aux[A_V_E_N + 1] = ve
+        aux[A_V_E_N + 2] = vd
+        aux[A_TEMPERATURE] = temp
+        aux[A_PRESSURE] = press
+        aux[A_RHO] = rho
+        aux[A_SOUND] = sound
+        aux[A_WIND_N] = wn
+        aux[A_WIND_N + 1] = we
+        aux[A_WIND_N + 2] = wd
+        aux[A_C_BI] = b00
+        aux[A_C_BI + 1] = b01
+        aux[A_C_BI + 2] = b02
+        aux[A_C_BI + 3] = b10
+        aux[A_C_BI + 4] = b11
+        aux[A_C_BI + 5] = b12
+        aux[A_C_BI + 6] = b20
+        aux[A_C_BI + 7] = b21
+        aux[A_C_BI + 8] = b22
+        aux[A_TURB_B] = tu
+        aux[A_TURB_B + 1] = tv
+        aux[A_TURB_B + 2] = tw
+        aux[A_V_AIR_B] = ub
+        aux[A_V_AIR_B + 1] = vb
+        aux[A_V_AIR_B + 2] = wb
+        aux[A_AIRSPEED] = airspeed
+        aux[A_MACH] = mach
+        aux[A_QBAR] = qbar
+        aux[A_ALPHA] = alpha
+        aux[A_QALPHA] = qbar * alpha
+        if p[P_AERO] == AERO_TABLE:
+            aux[A_CN] = cn
+            aux[A_CA] = ca
+        aux[A_X_CP] = x_cp
+        aux[A_F_AERO_B] = fax
+        aux[A_F_AERO_B + 1] = fay
+        aux[A_F_AERO_B + 2] = faz
+        aux[A_M_AERO_B] = max_
+        aux[A_M_AERO_B + 1] = may
+        aux[A_M_AERO_B + 2] = maz
+        if p[P_ENGINE] != 0.0:
+            aux[A_NOZZLE] = nozzle_p
+            aux[A_NOZZLE + 1] = nozzle_y
+            aux[A_DELTA_EFF] = d_p
+            aux[A_DELTA_EFF + 1] = d_y
+        aux[A_THRUST] = thrust
+        aux[A_MDOT] = mdot
+        aux[A_F_THRUST_B] = ftx
+        aux[A_F_THRUST_B + 1] = fty
+        aux[A_F_THRUST_B + 2] = ftz
+        aux[A_F_B] = fx
+        aux[A_F_B + 1] = fy
+        aux[A_F_B + 2] = fz
+        aux[A_M_B] = mx
+        aux[A_M_B + 1] = my
+        aux[A_M_B + 2] = mz
+
     dx[X_Q] = 0.5 * (-q1 * wx - q2 * wy - q3 * wz)          # 1/2 q * [0, w]
     dx[X_Q + 1] = 0.5 * (q0 * wx + q2 * wz - q3 * wy)
     dx[X_Q + 2] = 0.5 * (q0 * wy + q3 * wx - q1 * wz)
@@ -455,17 +668,21 @@ def rhs(t, x, z, p, tab, u, noise, dx, aux):
         dx[X_V + 1] = omega * vx
         dx[X_V + 2] = 0.0
         dx[X_W] = dx[X_W + 1] = dx[X_W + 2] = 0.0
-        return
-    fix, fiy, fiz = mat_t_vec(aux, A_C_BI, fx, fy, fz)     # C_IB F_B
-    dx[X_V] = gx + fix / mass
-    dx[X_V + 1] = gy + fiy / mass
-    dx[X_V + 2] = gz + fiz / mass
+        return nxt
+    fix = b00 * fx + b10 * fy + b20 * fz                   # C_IB F_B
+    fiy = b01 * fx + b11 * fy + b21 * fz
+    fiz = b02 * fx + b12 * fy + b22 * fz
+    inv_mass = 1.0 / mass
+    dx[X_V] = gx + fix * inv_mass
+    dx[X_V + 1] = gy + fiy * inv_mass
+    dx[X_V + 2] = gz + fiz * inv_mass
     hx, hy, hz = sym_mat_vec(ixx, iyy, izz, ixy, ixz, iyz, wx, wy, wz)   # I w
     cx, cy, cz = cross(wx, wy, wz, hx, hy, hz)
     ax, ay, az = sym_solve(ixx, iyy, izz, ixy, ixz, iyz, mx - cx, my - cy, mz - cz)
     dx[X_W] = ax
     dx[X_W + 1] = ay
     dx[X_W + 2] = az
+    return nxt
 
 
 @njit(cache=True)
