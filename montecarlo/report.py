@@ -529,8 +529,8 @@ def _time_section(res: S.Results, figs: dict) -> list[str]:
              "",
              f"Sampling: the series are stored at {rate:g} Hz (Nyquist {rate / 2:g} Hz). Mode 1 (17-19 Hz) "
              "is resolved; the higher modes (41 Hz and up) are aliased in these envelopes, whose peaks "
-             "then underestimate the true ones (the `peak_eta_*` metrics come from the flight's own output "
-             "rate). Fly the campaign with a higher `--rate` for their time histories.", ""]
+             "then underestimate the true ones (the `peak_eta_*` metrics are the flight's running maxima over "
+             "every integration step). Fly the campaign with a higher `--rate` for their time histories.", ""]
     for key, caption in (("attitude_error", "attitude error (FSW, body axes) and its norm"),
                          ("tvc", "TVC deflection and rate"),
                          ("modes", "every modal coordinate over all runs (the seed paper's Fig. 8)"),

@@ -34,7 +34,7 @@ from models.fcs.fsw import fsw_tick
 from models.fcs.layout import N_FO, O_ERR, O_PHASE, PHASE_ASCENT, PHASE_COAST, S_T_MECO
 from models.sensors import hns_measure
 from sim.integrator import RHS_ONLY, STEP, STEP_FROM_K1, TERMS_CACHE_SIZE, rk4_stages
-from sim.layout import A_H, N_MEAS, N_U, P_N_MODES, U_DELTA, U_RELEASE, Z_HELD
+from sim.layout import A_H, N_MEAS, N_U, P_N_MODES, U_DELTA, U_RELEASE, X_ETA, Z_HELD
 
 STATUS_OK = 0            # reached the end condition
 STATUS_TIME = 1          # reached the last step before the end condition
@@ -47,7 +47,7 @@ STATUS_NAMES = ("ok", "time_limit", "non_finite_state", "ground_impact", "attitu
 @njit(cache=True)
 def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_steps, every,
         d_sens, d_act, out_every, attitude_limit, coast_s, out_t, out_x, out_aux, out_u, out_z,
-        out_fo):
+        out_fo, out_peak):
     """Fly from ``(t = 0, x0)``; returns ``(rows, status, t_end)``.
 
     Parameters
@@ -76,9 +76,16 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
         The run ends this long after the engine cut-off (the end of the ascent phase).
     out_t, out_x, out_aux, out_u, out_z, out_fo : arrays
         Output rows (as many as fit are written).
+    out_peak : float64[2 n_f]
+        Largest |modal coordinate| of every mode (pitch modes, then yaw) over every integration
+        step of the flight, not only the output rows (a mode above the output's Nyquist
+        frequency would read low there).
     """
     n = x0.size
     x = x0.copy()
+    n_eta = out_peak.size
+    for k in range(n_eta):
+        out_peak[k] = abs(x[X_ETA + k])
     z = z0.copy()
     u = u0.copy()
     k1 = np.empty(n)
@@ -196,5 +203,9 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
         else:
             rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, STEP, mw, msc,
                        tc, (i + 1) * h)
+        for k in range(n_eta):
+            a = abs(x[X_ETA + k])
+            if a > out_peak[k]:
+                out_peak[k] = a
         i += 1
     return rows, status, i * h

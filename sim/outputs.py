@@ -198,9 +198,9 @@ def summary(result: FlightResult, cols: dict, vehicle: FlightVehicle, mission: M
         out[f"max_tvc_rate_{plane}_deg_s"] = float(np.max(np.abs(cols[f"tvc_rate_{plane}_deg_s"])))
     out["max_attitude_error_deg"] = float(np.max(np.linalg.norm(np.column_stack(
         [cols[f"attitude_error_{a}_deg"] for a in "xyz"])[ascent], axis=1))) if ascent.any() else 0.0
-    for plane in ("pitch", "yaw"):
+    for j, plane in enumerate(("pitch", "yaw")):     # over every integration step (sim.flight)
         for i in range(result.n_modes):
-            out[f"peak_eta_{plane}_{i + 1}"] = float(np.max(np.abs(cols[f"eta_{plane}_{i + 1}"])))
+            out[f"peak_eta_{plane}_{i + 1}"] = float(result.peak_eta[j * result.n_modes + i])
     bm = [c for c in cols if c.startswith("bending_moment_")]
     if bm:
         out["max_bending_moment_N_m"] = float(max(np.max(np.abs(cols[c])) for c in bm))

@@ -189,6 +189,23 @@ def test_same_right_hand_side_with_solve_ivp(nominal):
     assert rel[0] < 5e-6 and np.max(rel) < 1e-3
 
 
+def test_modal_peaks_are_running_maxima_over_every_step(vehicle, mission):
+    """The summary's modal peaks are the kernel's running maxima: equal to the output's when every
+    step is output, never below the output's at the default rate."""
+    n_f = vehicle.n_modes
+    m = short(mission, max_time_s=3.0, output_rate_hz=1000.0)
+    inputs = pack(vehicle, m)
+    every_step = run(inputs, *no_noise(inputs))
+    eta = np.abs(every_step.x[:, L.X_ETA:L.X_ETA + 2 * n_f])
+    assert np.all(every_step.peak_eta > 0.0)
+    assert np.array_equal(every_step.peak_eta, eta.max(axis=0))
+    inputs = pack(vehicle, short(mission, max_time_s=3.0))
+    sampled = run(inputs, *no_noise(inputs))
+    assert np.array_equal(sampled.peak_eta, every_step.peak_eta)      # the same flight
+    eta = np.abs(sampled.x[:, L.X_ETA:L.X_ETA + 2 * n_f]).max(axis=0)
+    assert np.all(sampled.peak_eta >= eta) and np.any(sampled.peak_eta > eta)
+
+
 # --- timing of the flight software ---------------------------------------------------------------
 def test_delays_by_the_timing_of_an_impulse(vehicle, mission):
     """An impulse in one navigation sample shows in the command exactly d_s + d_a after sampling."""
