@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import Polynomial
-from scipy.optimize import brentq
 
 from .beam import BeamModel, LineDensity, PointMass, assemble
 from .vehicle import Tank, Vehicle
@@ -60,6 +59,8 @@ def tank_level_m(tank: Tank, mass_kg: float) -> float:
         return tank.x_bottom_m
     if volume >= tank.volume_m3 * (1.0 - 1e-15):
         return tank.x_top_m
+    from scipy.optimize import brentq     # (here: the flight's imports need no optimiser)
+
     z = brentq(lambda s: _tank_volume_below(tank, s) - volume, 0.0, height, xtol=1e-13, rtol=1e-15)
     return tank.x_bottom_m + z
 

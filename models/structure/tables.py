@@ -35,7 +35,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from models.config import InputError, load_csv, load_toml
 
@@ -111,6 +110,8 @@ def track_modes(previous: np.ndarray, candidates: np.ndarray):
     signs : (k,) +-1, to multiply the candidate by so that it correlates positively.
     mac_values : (k,) MAC of each match.
     """
+    from scipy.optimize import linear_sum_assignment   # (here: the flight's imports need no optimiser)
+
     m = mac(previous, candidates)
     rows, cols = linear_sum_assignment(-m)
     order = cols[np.argsort(rows)]
