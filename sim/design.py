@@ -7,7 +7,8 @@ The whole control-design chain of docs/design.md in one command:
 2. at each point: the analytic pitch- and yaw-plane models (models.linear.plant), checked
    against the numerical linearisation of the simulator's right-hand side (same poles within
    the tolerances of models.linear.numerical); the bending filters; the fixed-structure
-   H-infinity gains (models.linear.synthesis); the margins, nominal and over the envelope;
+   H-infinity gains (models.linear.synthesis); the load relief (models.linear.schedule); the
+   margins of the law as flown, nominal and over the envelope;
 3. write the gains and filters in the flight software's format to ``data/control/`` (or to
    ``DIR/control`` with ``--control-to-out``); with ``--iterations 2`` (default) the ascent is
    flown again with the first iteration's tables and the design repeated on that trajectory;
@@ -49,13 +50,24 @@ def _log(msg):
 
 def linearisation_check(flight, designs) -> dict:
     """Analytic against numerical poles at every design point and plane (worst relative errors)."""
-    from models.linear.numerical import FLEX_TOL, RIGID_TOL, linearise, pole_errors
-    from models.linear.plant import modal_model
-    worst = {"rigid": 0.0, "flexible": 0.0, "misses": []}
+    from models.linear.numerical import (FLEX_TOL, RIGID_TOL, SPECIFIC_FORCE_TOL, linearise,
+                                         linearise_specific_force, pole_errors)
+    from models.linear.plant import F_N, modal_model
+    worst = {"rigid": 0.0, "flexible": 0.0, "specific_force": 0.0, "misses": []}
     for d in designs:
         for plane, pd in d.planes.items():
             A, _ = linearise(flight.inputs, d.point, plane)
-            pa = np.linalg.eigvals(modal_model(pd.data).A)
+            model = modal_model(pd.data)
+            # the load relief's output: the analytic row and feedthrough against the simulator's
+            c_n, d_n = linearise_specific_force(flight.inputs, d.point, plane)
+            c_a, d_a = np.asarray(model.C)[F_N], float(np.asarray(model.D)[F_N, 0])
+            scale = max(float(np.max(np.abs(c_a))), abs(d_a))
+            ef_f = max(float(np.max(np.abs(c_n - c_a))), abs(d_n - d_a)) / scale
+            worst["specific_force"] = max(worst["specific_force"], ef_f)
+            if ef_f > SPECIFIC_FORCE_TOL:
+                worst["misses"].append(f"t = {d.point.t_s:.1f} s {plane}: specific-force output differs "
+                                       f"({ef_f:.1e} > {SPECIFIC_FORCE_TOL:g} of its largest entry)")
+            pa = np.linalg.eigvals(model.A)
             ref, _, err = pole_errors(pa, np.linalg.eigvals(A))
             flex = np.abs(ref.imag) > 0.5 * float(np.min(pd.data.omega_rad_s))
             er, ef = float(np.max(err[~flex])), float(np.max(err[flex])) if flex.any() else 0.0
@@ -162,7 +174,8 @@ def main(args) -> int:
     # the flight with the new tables (flown above) and its checks
     summ = summary(flight.result, flight.cols, flight.vehicle, flight.mission)
     lin = linearisation_check(flight, designs)
-    _log(f"linearisation: worst pole differences rigid {lin['rigid']:.1e}, flexible {lin['flexible']:.1e}")
+    _log(f"linearisation: worst pole differences rigid {lin['rigid']:.1e}, flexible {lin['flexible']:.1e}; "
+         f"specific-force output {lin['specific_force']:.1e}")
     cl, loops, meas = closed_loop_check(flight, measure=not args.no_measure)
     misses = []
     for d in designs:
@@ -199,6 +212,8 @@ def main(args) -> int:
 
     rows = {"points": n_points, "iterations": args.iterations, "control_tables": [str(gpath), str(fpath)],
             "gamma": [d.synthesis.gamma for d in designs],
+            "gamma_flown": [d.gamma_flown for d in designs],
+            "f_ref_m_s2": [list(d.f_ref_m_s2) for d in designs],
             "gains": [list(map(float, d.gains)) for d in designs],
             "t_s": [d.point.t_s for d in designs], "v_ng_m_s": [d.point.v_ng_m_s for d in designs],
             "linearisation": lin, "closed_loop_max_q": cl,

@@ -20,7 +20,10 @@ from models.wind_profiles import WindConfig, read_wind_config
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_MISSION = ROOT / "data" / "mission" / "rtls.toml"
 
-GAIN_COLUMNS = ("v_ng_m_s", "K_theta", "K_q", "K_i", "K_zdot", "K_z")
+GAIN_COLUMNS = ("v_ng_m_s", "K_theta", "K_q", "K_i", "K_zdot", "K_z", "K_lr", "w_lr_rad_s",
+                "f_ref_pitch_m_s2", "f_ref_yaw_m_s2")
+#: the columns of the gains tables written before the load relief (read with K_lr = 0)
+GAIN_COLUMNS_NO_RELIEF = GAIN_COLUMNS[:6]
 SECTION_COEFFICIENTS = ("b2", "b1", "b0", "a2", "a1", "a0")
 
 
@@ -47,7 +50,7 @@ class Mission:
     apogee_m: float
     roll_rad: float
     pitch_program: np.ndarray      # (n, 2): time since release s, pitch rad
-    gains: np.ndarray              # (n, 6): GAIN_COLUMNS
+    gains: np.ndarray              # (n, 10): GAIN_COLUMNS
     filters: np.ndarray            # (n, 1 + 12 n_sections)
     n_sections: int
     tvc_command_limit_rad: float
@@ -84,7 +87,20 @@ def read_pitch_program(path: Path) -> np.ndarray:
 
 
 def read_gains(path: Path) -> np.ndarray:
-    cols = load_csv(path, GAIN_COLUMNS)
+    """The gains table, (n, 10) in :data:`GAIN_COLUMNS` order.
+
+    A table of the six columns written before the load relief (:data:`GAIN_COLUMNS_NO_RELIEF`)
+    is read with ``K_lr``, its filter corner and the reference specific forces at zero (the law then flown is the
+    attitude hold of those tables).
+    """
+    try:
+        cols = load_csv(path, GAIN_COLUMNS)
+    except InputError as exc:
+        if "column 'K_lr': missing" not in str(exc):
+            raise
+        cols = load_csv(path, GAIN_COLUMNS_NO_RELIEF)
+        n = cols["v_ng_m_s"].size
+        cols.update({c: np.zeros(n) for c in GAIN_COLUMNS[6:]})
     _sorted(path, "v_ng_m_s", cols["v_ng_m_s"])
     return np.column_stack([cols[c] for c in GAIN_COLUMNS])
 

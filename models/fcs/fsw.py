@@ -10,9 +10,11 @@ programme (pitch of a 3-2-1 attitude relative to the launch frame, NED at the pa
 predicted from the navigated state reaches the target, h + v_up^2 / (2 g), or when the burn has
 lasted ``F_T_BURN_MAX`` (the propellant kept for the boost-back and landing).
 
-Control (pitch and yaw planes alike; rigid-body structure of the seed paper, Section 3)::
+Control (pitch and yaw planes alike; rigid-body structure of the seed paper, Section 3, with
+load relief by lateral specific-force feedback)::
 
-    delta_a = F_a(s) * -( K_theta e_a + K_q w_a + K_i int(e_a) + K_zdot d'_a + K_z d_a )
+    e_lr,a  = e_a + K_lr G(s) (f_a - f_ref,a(V_ng))          G(s) = w_lr / (s + w_lr)
+    delta_a = F_a(s) * -( K_theta e_lr,a + K_q w_a + K_i int(e_lr,a) + K_zdot d'_a + K_z d_a )
 
 with ``e`` the attitude error (measured relative to commanded, body axes: e_y for pitch, e_z for
 yaw), ``w`` the measured body rate (q, r), ``d'`` the drift rate expressed as a rotation sense
@@ -21,6 +23,25 @@ against the commanded body axes), ``d`` its integral, and ``F_a`` the bending fi
 plane (scheduled second-order sections, sim.fcs.filters). A positive deflection gives a positive
 control moment in each plane. Gains and filters are scheduled on the non-gravitational velocity
 V_ng (the integral of the measured specific force magnitude) and interpolated linearly.
+
+Load relief: ``f_a`` is the lateral specific force the navigation unit measures (``meas[M_F]``,
+body axes, at the unit's station, its bending pick-up included) along the plane's lateral axis
+``n`` toward which a positive attitude error tilts the nose: pitch ``f_p = -f_z``, yaw ``f_y =
++f_y``. A wind that raises the angle of attack raises ``f_a``; the relieved error ``e_lr`` enters
+the proportional and the integral paths, so in a steady wind the integrator drives ``e_lr`` (not
+``e``) to zero and the vehicle turns into the relative wind by ``e = -K_lr (f_a - f_ref,a)``
+instead of holding its attitude against the aerodynamic moment (docs/design.md). Bias: the
+nominal ascent flies at 1-4 deg of angle of attack (the mean wind and the pitch programme), so
+its lateral specific force is not zero (up to about 5 m/s^2 at the unit); the design writes the
+nominal flight's value at each design point into the gains table (``f_ref_pitch_m_s2``,
+``f_ref_yaw_m_s2``), and the law relieves only the departure from it: the nominal flight flies
+the attitude programme as before. An accelerometer bias ``b`` shifts the attitude by ``-K_lr b``.
+``G`` is a first-order low-pass of the accelerometer channel (discretised by matching the pole,
+``y_k = y_(k-1) + (1 - exp(-w_lr T)) (x_k - y_(k-1))``; ``w_lr <= 0``: unfiltered): the elastic
+acceleration the unit picks up (``phi_h eta''``, growing as the square of the mode's frequency)
+would otherwise take the bending gain margins; the relief is wanted below the rigid crossover.
+``K_lr`` (rad per m/s^2) and ``w_lr`` (rad/s) are scheduled on V_ng like the other gains; tables
+without the columns fly ``K_lr = 0`` (sim.mission.read_gains).
 
 Roll is held by the RCS with a Schmitt trigger on the torque demand -(K_phi e_x + K_p p).
 """
@@ -37,7 +58,7 @@ from models.fcs.layout import (
     F_ROLL, F_ROLL_DEADBAND, F_ROLL_HYSTERESIS, F_T_BURN_MAX, F_T_RELEASE, F_TAILOFF_S, F_THROTTLE,
     N_FS_FIXED, O_DELTA_CMD, O_DELTA_RAW, O_DRIFT, O_DRIFT_RATE, O_ENGINE_CMD, O_ERR, O_GAINS,
     O_H_APOGEE, O_H_NAV, O_PHASE, O_RCS, O_T_SAMPLE, O_T_TICK, O_THETA_CMD, O_VNG, PHASE_ASCENT, PHASE_COAST,
-    PHASE_PAD, S_DRIFT, S_INT, S_LAST_T, S_PHASE, S_RCS_ON, S_T_MECO, S_T_PHASE, S_VNG,
+    PHASE_PAD, S_DRIFT, S_F_LAT, S_INT, S_LAST_T, S_PHASE, S_RCS_ON, S_T_MECO, S_T_PHASE, S_VNG,
 )
 from sim.layout import M_F, M_Q, M_R, M_T, M_V, M_W, U_DELTA, U_ENGINE, U_RCS, U_RELEASE
 
@@ -151,6 +172,14 @@ def fsw_tick(t, meas, fs, fp, ftab, u, fo, work):
     k_i = interp_rows(ftab.gains, v_ng, 3)
     k_zd = interp_rows(ftab.gains, v_ng, 4)
     k_z = interp_rows(ftab.gains, v_ng, 5)
+    k_lr = interp_rows(ftab.gains, v_ng, 6)
+    w_lr = interp_rows(ftab.gains, v_ng, 7)
+    # load relief: lateral specific force along each plane's n, less the nominal flight's, low-passed
+    a_lr = 1.0 - math.exp(-w_lr * period) if w_lr > 0.0 else 1.0
+    fs[S_F_LAT] += a_lr * (-meas[M_F + 2] - interp_rows(ftab.gains, v_ng, 8) - fs[S_F_LAT])
+    fs[S_F_LAT + 1] += a_lr * (meas[M_F + 1] - interp_rows(ftab.gains, v_ng, 9) - fs[S_F_LAT + 1])
+    f_lat_p = fs[S_F_LAT]
+    f_lat_y = fs[S_F_LAT + 1]
     f_states = N_FS_FIXED
     f_coef = N_FS_FIXED + 4 * n_sec
     for plane in range(2):
@@ -164,14 +193,16 @@ def fsw_tick(t, meas, fs, fp, ftab, u, fo, work):
     steering = phase == PHASE_ASCENT or (phase == PHASE_COAST and t - fs[S_T_MECO] < fp[F_TAILOFF_S])
     delta_raw_p = delta_raw_y = 0.0
     if steering:
+        e_lr_p = ey + k_lr * f_lat_p
+        e_lr_y = ez + k_lr * f_lat_y
         lim = fp[F_INTEGRATOR_LIMIT]
-        fs[S_INT] = min(max(fs[S_INT] + ey * period, -lim), lim)
-        fs[S_INT + 1] = min(max(fs[S_INT + 1] + ez * period, -lim), lim)
+        fs[S_INT] = min(max(fs[S_INT] + e_lr_p * period, -lim), lim)
+        fs[S_INT + 1] = min(max(fs[S_INT + 1] + e_lr_y * period, -lim), lim)
         fs[S_DRIFT] += d_rate_p * period
         fs[S_DRIFT + 1] += d_rate_y * period
-        delta_raw_p = -(k_th * ey + k_q * meas[M_W + 1] + k_i * fs[S_INT] + k_zd * d_rate_p
+        delta_raw_p = -(k_th * e_lr_p + k_q * meas[M_W + 1] + k_i * fs[S_INT] + k_zd * d_rate_p
                         + k_z * fs[S_DRIFT])
-        delta_raw_y = -(k_th * ez + k_q * meas[M_W + 2] + k_i * fs[S_INT + 1] + k_zd * d_rate_y
+        delta_raw_y = -(k_th * e_lr_y + k_q * meas[M_W + 2] + k_i * fs[S_INT + 1] + k_zd * d_rate_y
                         + k_z * fs[S_DRIFT + 1])
     d_p = run_sections(delta_raw_p, fs, f_coef, n_sec, fs, f_states)
     d_y = run_sections(delta_raw_y, fs, f_coef + 5 * n_sec, n_sec, fs, f_states + 2 * n_sec)

@@ -52,9 +52,10 @@ S_INT = 5              # (2) integrated attitude error, pitch and yaw, rad s
 S_RCS_ON = 7           # RCS roll firing state: -1, 0, +1
 S_T_MECO = 8           # cut-off time, s (0 before)
 S_LAST_T = 9           # time of the last tick, s
-S_FILTER = 10          # (2 planes x 2 states x N sections) bending filter states
-S_COEF = 10            # offset of the coefficients after the filter states (computed)
-N_FS_FIXED = 10
+S_F_LAT = 10           # (2) low-passed lateral specific force of the load relief, pitch and yaw, m/s^2
+S_FILTER = 12          # (2 planes x 2 states x N sections) bending filter states
+S_COEF = 12            # offset of the coefficients after the filter states (computed)
+N_FS_FIXED = 12
 
 
 def n_fs(n_sections: int) -> int:
@@ -83,6 +84,7 @@ N_FO = 28
 #: Scheduled data of the flight software (namedtuple of float64 arrays).
 FswTables = namedtuple("FswTables", [
     "pitch_program",     # (n, 2): time since release (s), pitch of the launch-frame attitude (rad)
-    "gains",             # (n, 6): V_ng (m/s), K_theta, K_q, K_i, K_zdot, K_z (rad per rad, rad/s, rad s, m/s, m)
+    "gains",             # (n, 10): V_ng (m/s), K_theta, K_q, K_i, K_zdot, K_z (rad per rad, rad/s, rad s, m/s, m),
+                         # K_lr (rad per m/s^2), w_lr (rad/s), reference lateral specific forces pitch, yaw (m/s^2)
     "filters",           # (n, 1 + 2 * 6 * N_sections): V_ng, then per plane and section b2 b1 b0 a2 a1 a0
 ])

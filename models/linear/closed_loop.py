@@ -42,11 +42,11 @@ def mission_with_tables(mission, gains: np.ndarray, filters: np.ndarray):
 def scheduled(mission, v_ng: float):
     """The gains and continuous filter sections of each plane the flight software uses at ``v_ng``.
 
-    Returns ``(gains (5,), {plane: [sections]})``, interpolated linearly in V_ng and clamped, as
-    :func:`models.fcs.fsw.interp_rows` does.
+    Returns ``(gains (7,), {plane: [sections]})`` (K_theta, K_q, K_i, K_zdot, K_z, K_lr, w_lr),
+    interpolated linearly in V_ng and clamped, as :func:`models.fcs.fsw.interp_rows` does.
     """
     g = mission.gains
-    gains = np.array([np.interp(v_ng, g[:, 0], g[:, k]) for k in range(1, 6)])
+    gains = np.array([np.interp(v_ng, g[:, 0], g[:, k]) for k in range(1, 8)])
     f = mission.filters
     n = mission.n_sections
     row = np.array([np.interp(v_ng, f[:, 0], f[:, k]) for k in range(1, f.shape[1])])

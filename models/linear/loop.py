@@ -1,8 +1,9 @@
 """The sampled-data loop of one plane, broken at the actuator command.
 
 The flight software (models/fcs/fsw.py) samples the navigation unit ``tau_s`` before its tick,
-computes ``delta = F(z) * -(K_theta e + K_q q + K_i int e + K_zdot z' + K_z int z')`` (rectangle
-integrators updated before use, the bending filter ``F`` as Tustin sections pre-warped at each
+computes ``delta = F(z) * -(K_theta e_lr + K_q q + K_i int e_lr + K_zdot z' + K_z int z')`` with
+the load-relieved error ``e_lr = e + K_lr f_n`` (``f_n`` the lateral specific force at the unit;
+rectangle integrators updated before use, the bending filter ``F`` as Tustin sections pre-warped at each
 section's frequency), and the command reaches the actuator ``tau_a`` after the tick, held for a
 period T (zero-order hold). From a command at one tick to the samples of the next, the plant is
 therefore the zero-order-hold discretisation of the continuous model with an input delay
@@ -12,8 +13,12 @@ included (they alias, as they do in the flight).
 
 With ``u`` the command entering the actuator and ``c`` the flight software's output, the loop is
 broken at the actuator command: ``L(z) = -c / u = F(z) C(z) P(z)``, with ``P`` the plant from the
-command to the measured ``[e, q_m, z'_m]`` and ``C = [K_theta + K_i T z/(z-1), K_q, K_zdot +
-K_z T z/(z-1)]``. The closed loop is stable when ``1 + L`` has no zeros outside the unit circle,
+command to the measured ``[e, q_m, z'_m, f_n]`` and ``C = [K_theta + K_i T z/(z-1), K_q, K_zdot +
+K_z T z/(z-1), K_lr G(z) (K_theta + K_i T z/(z-1))]``, ``G(z) = a z / (z - b)`` the flight
+software's accelerometer low-pass. The specific force has a direct feedthrough
+from the actuator input (the nozzle's inertial reaction): the unit samples it just before the
+command of the previous tick reaches the actuator (models.sensors, sim.flight), so the sample
+``k`` sees the input ``u_{k-N-1}``: ``y_k = C x_k + D u_{k-N-1}``. The closed loop is stable when ``1 + L`` has no zeros outside the unit circle,
 checked on the closed-loop state matrix (:func:`closed_loop_poles`).
 """
 from __future__ import annotations
@@ -27,15 +32,22 @@ import scipy.linalg
 from models.linear.plant import MEASURED
 
 #: gain names of the flight law, in the order of the gains table
-GAIN_NAMES = ("K_theta", "K_q", "K_i", "K_zdot", "K_z")
+GAIN_NAMES = ("K_theta", "K_q", "K_i", "K_zdot", "K_z", "K_lr", "w_lr_rad_s")
+
+
+def full_gains(gains) -> tuple:
+    """The seven numbers :data:`GAIN_NAMES` of a gain vector; a shorter vector (the five gains of
+    the attitude-hold law) has no load relief (``K_lr = 0``, ``w_lr = 0``)."""
+    g = tuple(float(v) for v in gains)
+    return g + (0.0,) * (len(GAIN_NAMES) - len(g))
 
 
 @dataclass(frozen=True)
 class DiscretePlant:
     """ZOH discretisation with input delay of the loop plant (command -> measured outputs).
 
-    ``x_{k+1} = Phi x_k + G0 u_{k-N} + G1 u_{k-N-1}``, ``y_k = C x_k``; ``N`` whole periods of delay
-    and ``G1`` the fractional part's contribution. ``lam``, ``V``, ``Vi`` diagonalise the continuous
+    ``x_{k+1} = Phi x_k + G0 u_{k-N} + G1 u_{k-N-1}``, ``y_k = C x_k + D u_{k-N-1}``; ``N`` whole
+    periods of delay and ``G1`` the fractional part's contribution; ``D`` the direct feedthrough. ``lam``, ``V``, ``Vi`` diagonalise the continuous
     ``A`` (for fast frequency responses).
     """
     Phi: np.ndarray
@@ -50,6 +62,7 @@ class DiscretePlant:
     g0_modal: np.ndarray        # Vi G0, (n, 1)
     g1_modal: np.ndarray
     c_modal: np.ndarray         # C V, (p, n)
+    D: np.ndarray = None        # (p, 1) direct feedthrough (None: zero)
 
     def frequency_response(self, omega, select=None) -> np.ndarray:
         """``P(e^{j w T})`` at the angular frequencies ``omega`` (rad/s): array (p, n_w).
@@ -62,7 +75,10 @@ class DiscretePlant:
         res = 1.0 / (zz[None, :] - mu[:, None])                  # (n, w)
         inner = res * (self.g0_modal[:, :1] + self.g1_modal[:, :1] / zz[None, :])
         c = self.c_modal if select is None else self.c_modal * select[None, :]
-        return (c @ inner) * zz[None, :] ** (-self.N)
+        out = (c @ inner) * zz[None, :] ** (-self.N)
+        if self.D is not None and select is None:
+            out = out + self.D[:, :1] * zz[None, :] ** (-self.N - 1)
+        return out
 
     def mode_mask(self, omega_mode, zeta_mode=0.05) -> np.ndarray:
         """Mask of the eigenvalue pair nearest the lightly damped pole of frequency ``omega_mode``."""
@@ -89,6 +105,8 @@ class DiscretePlant:
         for k in range(1, nd):
             A[n + k, n + k - 1] = 1.0
         C = np.hstack([self.C, np.zeros((self.C.shape[0], nd))])
+        if self.D is not None:
+            C[:, n + self.N] += self.D[:, 0]           # d_{N+1} = u_{k-N-1}
         return control.ss(A, B, C, np.zeros((self.C.shape[0], 1)), self.T)
 
 
@@ -103,7 +121,7 @@ def _phi_integrals(A, B, t):
 
 
 def loop_plant(model: control.StateSpace) -> control.StateSpace:
-    """The part of a plant model the loop sees: input delta_cmd, outputs [e, q_m, z'_m].
+    """The part of a plant model the loop sees: input delta_cmd, outputs [e, q_m, z'_m, f_n].
 
     The drift position ``z`` (an integrator no measured output depends on) is removed when the
     model has it (state named ``z``).
@@ -126,6 +144,8 @@ def discretise(model: control.StateSpace, period_s: float, delay_s: float) -> Di
     results are real to round-off. :func:`discretise_expm` is the same by matrix exponentials.
     """
     A, B, C = np.asarray(model.A), np.asarray(model.B), np.asarray(model.C)
+    D = np.asarray(model.D)[:, :1]
+    D = D if np.any(D != 0.0) else None
     T = period_s
     N = int(np.floor(delay_s / T + 1e-9))
     tf = delay_s - N * T
@@ -144,7 +164,7 @@ def discretise(model: control.StateSpace, period_s: float, delay_s: float) -> Di
     G0 = np.real(V @ g0m)
     G1 = np.real(V @ g1m)
     return DiscretePlant(Phi=Phi, G0=G0, G1=G1, C=C, N=N, T=T, lam=lam, V=V, Vi=Vi,
-                         g0_modal=g0m, g1_modal=g1m, c_modal=C @ V)
+                         g0_modal=g0m, g1_modal=g1m, c_modal=C @ V, D=D)
 
 
 def discretise_expm(model: control.StateSpace, period_s: float, delay_s: float):
@@ -159,27 +179,75 @@ def discretise_expm(model: control.StateSpace, period_s: float, delay_s: float):
     return Phi, G0, G1, N
 
 
+#: the accelerometer channel's low-pass: this many first-order sections in cascade (one: models/fcs/fsw.py)
+RELIEF_FILTER_ORDER = 1
+
+
+def relief_filter_pole(w_lr_rad_s: float, period_s: float) -> float:
+    """Pole ``b`` of the flight software's accelerometer low-pass ``a z / (z - b)``, ``a = 1 - b``
+    (``b = exp(-w_lr T)``; 0, no filter, when ``w_lr <= 0``)."""
+    return float(np.exp(-w_lr_rad_s * period_s)) if w_lr_rad_s > 0.0 else 0.0
+
+
 def controller_response(gains, omega, period_s) -> np.ndarray:
-    """``C(e^{j w T})`` (3, n_w) of the flight law's gains (the sign of the feedback excluded)."""
-    k_th, k_q, k_i, k_zd, k_z = gains
+    """``C(e^{j w T})`` (4, n_w) of the flight law's gains (the sign of the feedback excluded), on
+    ``[e, q_m, z'_m, f_n]``."""
+    k_th, k_q, k_i, k_zd, k_z, k_lr, w_lr = full_gains(gains)
     zz = np.exp(1j * np.asarray(omega) * period_s)
     integ = period_s * zz / (zz - 1.0)
-    return np.vstack([k_th + k_i * integ, np.full(zz.shape, k_q, dtype=complex), k_zd + k_z * integ])
+    att = k_th + k_i * integ
+    b = relief_filter_pole(w_lr, period_s)
+    relief = k_lr * att * ((1.0 - b) * zz / (zz - b)) ** RELIEF_FILTER_ORDER
+    return np.vstack([att, np.full(zz.shape, k_q, dtype=complex), k_zd + k_z * integ, relief])
+
+
+def controller_matrices(gains, period_s):
+    """``(A, B, C, D)`` of the flight law as a discrete system, inputs ``[e, q_m, z'_m, f_n]``,
+    output the raw command ``K_theta e_lr + K_q q + K_i int e_lr + K_zdot z' + K_z int z'``
+    (before the sign and the bending filter), ``e_lr = e + K_lr y``, ``y`` the low-passed
+    ``f_n`` (:data:`RELIEF_FILTER_ORDER` sections ``y_k = b y_(k-1) + a x_k`` in cascade).
+
+    States: the integral of ``e_lr`` (``I_(k-1)``; the output uses ``I_k = I_(k-1) + T e_lr,k``),
+    the low-pass sections' ``y_(k-1)`` when ``K_lr != 0`` and ``w_lr > 0``, the drift integral when ``K_z != 0``
+    (without it the drift integrator is outside the loop).
+    """
+    k_th, k_q, k_i, k_zd, k_z, k_lr, w_lr = full_gains(gains)
+    T = period_s
+    b = relief_filter_pole(w_lr, T) if k_lr != 0.0 else 0.0
+    a = 1.0 - b
+    E = k_th + k_i * T
+    nl = RELIEF_FILTER_ORDER if b != 0.0 else 0
+    ns = 1 + nl + int(k_z != 0.0)
+    # the cascade y^(j)_k = b y^(j)_(k-1) + a y^(j-1)_k, y^(0) = f_n: in terms of the states
+    # s_j = y^(j)_(k-1), y^(j)_k = sum_i P[j, i] s_i + p_f[j] f_k
+    P = np.zeros((nl + 1, ns))
+    p_f = np.zeros(nl + 1)
+    p_f[0] = 1.0
+    for j in range(1, nl + 1):
+        P[j] = a * P[j - 1]
+        P[j, j] += b
+        p_f[j] = a * p_f[j - 1]
+    # e_lr,k = e_k + K_lr y^(nl)_k ; I_k = s_0 + T e_lr,k
+    A = np.zeros((ns, ns))
+    B = np.zeros((ns, 4))
+    A[0] = T * k_lr * P[nl]
+    A[0, 0] += 1.0
+    B[0] = [T, 0.0, 0.0, T * k_lr * p_f[nl]]
+    C = (E * k_lr * P[nl] + k_i * np.eye(ns)[0])[None, :]
+    D = np.array([[E, k_q, k_zd + k_z * T, E * k_lr * p_f[nl]]])
+    for j in range(1, nl + 1):
+        A[j] = P[j]
+        B[j, 3] = p_f[j]
+    if k_z != 0.0:
+        A[ns - 1, ns - 1] = 1.0
+        B[ns - 1, 2] = T
+        C[0, ns - 1] = k_z
+    return A, B, C, D
 
 
 def controller_ss(gains, period_s) -> control.StateSpace:
-    """The flight law as a discrete StateSpace: inputs [e, q_m, z'_m], output the raw command
-    ``K_theta e + K_q q + K_i int e + K_zdot z' + K_z int z'`` (before the sign and the filter)."""
-    k_th, k_q, k_i, k_zd, k_z = gains
-    T = period_s
-    # I_k = I_{k-1} + T e_k ; the output uses I_k = I_{k-1} + T e_k
-    if k_z == 0.0:            # no drift integral: one state (the drift integrator is outside the loop)
-        return control.ss([[1.0]], [[T, 0.0, 0.0]], [[k_i]], [[k_th + k_i * T, k_q, k_zd]], T)
-    A = np.eye(2)
-    B = np.array([[T, 0.0, 0.0], [0.0, 0.0, T]])
-    C = np.array([[k_i, k_z]])
-    D = np.array([[k_th + k_i * T, k_q, k_zd + k_z * T]])
-    return control.ss(A, B, C, D, T)
+    """The flight law as a discrete StateSpace (:func:`controller_matrices`)."""
+    return control.ss(*controller_matrices(gains, period_s), period_s)
 
 
 def open_loop_response(plant: DiscretePlant, gains, filter_response, omega) -> np.ndarray:
@@ -212,8 +280,8 @@ class Loop:
         A plant of :mod:`models.linear.plant` (inputs [delta_cmd, wind], outputs OUTPUTS).
     sections : list of tuple
         Continuous bending-filter sections (b2, b1, b0, a2, a1, a0).
-    gains : sequence of 5 float
-        K_theta, K_q, K_i, K_zdot, K_z.
+    gains : sequence of 5 to 7 float
+        K_theta, K_q, K_i, K_zdot, K_z, K_lr and w_lr (rad/s; no relief when omitted).
     period_s, delay_s : float
         Flight-software period and total loop delay (sensor + actuator).
     omega_modes : array
@@ -224,7 +292,7 @@ class Loop:
         from models.linear import filters
         self.model = model
         self.sections = list(sections)
-        self.gains = tuple(float(g) for g in gains)
+        self.gains = full_gains(gains)
         self.T = float(period_s)
         self.delay_s = float(delay_s)
         self.omega_modes = np.asarray(omega_modes, dtype=float)
@@ -239,7 +307,7 @@ class Loop:
     def with_gains(self, gains) -> "Loop":
         new = object.__new__(Loop)
         new.__dict__.update(self.__dict__)
-        new.gains = tuple(float(g) for g in gains)
+        new.gains = full_gains(gains)
         return new
 
     def with_sections(self, sections) -> "Loop":

@@ -36,6 +36,10 @@ from sim import layout as L
 #: central differences: 1e-7)
 RIGID_TOL = 5e-3
 FLEX_TOL = 1e-5
+#: agreement required of the analytic lateral specific-force output (row and feedthrough) with
+#: the simulator's, relative to its largest entry (observed: 2e-7, the central differences of a
+#: nonlinear right-hand side; the analytic model's neglected terms are of the order of 1e-4)
+SPECIFIC_FORCE_TOL = 1e-3
 
 
 def _quat_mul(a, b):
@@ -272,3 +276,100 @@ def linearise_outputs(inputs, point, plane: str, n_modes: int | None = None, rel
             cols.append(outputs(x))
         Cn[:, k] = (cols[0] - cols[1]) / (2.0 * h)
     return Cn
+
+
+def linearise_specific_force(inputs, point, plane: str, n_modes: int | None = None,
+                             rel_step: float = 1e-6):
+    """The load relief's measured output ``f_n`` by central differences of the simulator.
+
+    ``f_n`` is the lateral specific force of :func:`models.sensors.hns_measure` (body axes, at the
+    unit, its rigid lever-arm and elastic terms included) along the plane's lateral body axis:
+    ``-f_z`` in pitch, ``+f_y`` in yaw, as the flight software forms it (models/fcs/fsw.py). Its
+    derivatives along the states of :func:`linearise` and along the actuator command (the direct
+    feedthrough: the nozzle's inertial reaction) are taken through :func:`sim.rhs.rhs` (the
+    specific force is the state derivative's), backlash at zero width, sensor noise zero.
+
+    Returns
+    -------
+    c : ndarray (N,)
+        The row along ``[theta, q, z', z, delta, delta', eta (n), eta' (n)]``, m/s^2 per unit.
+    d : float
+        Along the actuator command ``u[U_DELTA + plane]``, m/s^2 per rad.
+    """
+    from models.sensors import hns_measure
+    from sim.rhs import rhs
+
+    p = inputs.p.copy()
+    p[L.P_BACKLASH:L.P_BACKLASH + 2] = 0.0
+    n_i, axis, act, modes, n_f = _frame(point, p, plane)
+    n = n_f if n_modes is None else n_modes
+    modes = modes[:n]
+    e0, r0 = L.X_ETA, L.X_ETA + 2 * n_f
+    x0 = point.x.copy()
+    z = point.z.copy()
+    z[L.Z_NOZZLE:L.Z_NOZZLE + 2] = x0[L.X_ACT], x0[L.X_ACT + 2]
+    N = 6 + 2 * n
+
+    def f_n(x, u):
+        dx = np.zeros_like(x)
+        aux = np.zeros(L.n_aux(n_f))
+        rhs(point.t_s, x, z, p, inputs.tables, u, np.zeros(3), dx, aux)
+        meas = np.zeros(L.N_MEAS)
+        hns_measure(point.t_s, x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
+        return -meas[L.M_F + 2] if plane == "pitch" else meas[L.M_F + 1]
+
+    scales = np.ones(N)
+    scales[2:4] = max(point.speed_m_s, 1.0)
+    scales[6:6 + n] = 1e-3
+    scales[6 + n:] = 1e-1
+    q0 = x0[L.X_Q:L.X_Q + 4]
+    c = np.zeros(N)
+    for k in range(N):
+        h = rel_step * scales[k]
+        vals = []
+        for sgn in (1.0, -1.0):
+            x = x0.copy()
+            if k == 0:
+                e = np.zeros(4)
+                e[0] = math.cos(0.5 * sgn * h)
+                e[1 + axis] = math.sin(0.5 * sgn * h)
+                x[L.X_Q:L.X_Q + 4] = _quat_mul(q0, e)
+            elif k == 1:
+                x[L.X_W + axis] += sgn * h
+            elif k == 2:
+                x[L.X_V:L.X_V + 3] += sgn * h * n_i
+            elif k == 3:
+                x[L.X_R:L.X_R + 3] += sgn * h * n_i
+            elif k == 4:
+                x[act] += sgn * h
+            elif k == 5:
+                x[act + 1] += sgn * h
+            elif k < 6 + n:
+                x[e0 + modes[k - 6]] += sgn * h
+            else:
+                x[r0 + modes[k - 6 - n]] += sgn * h
+            vals.append(f_n(x, point.u))
+        c[k] = (vals[0] - vals[1]) / (2.0 * h)
+    ui = L.U_DELTA + (0 if plane == "pitch" else 1)
+    up, um = point.u.copy(), point.u.copy()
+    up[ui] += rel_step
+    um[ui] -= rel_step
+    d = (f_n(x0, up) - f_n(x0, um)) / (2.0 * rel_step)
+    return c, float(d)
+
+
+def nominal_specific_force(inputs, point) -> tuple:
+    """The lateral specific force ``(f_n pitch, f_n yaw)`` the unit measures at the point (m/s^2,
+    the flight software's sense, sensor noise and biases zero): the load relief's reference."""
+    from models.sensors import hns_measure
+    from sim.rhs import rhs
+
+    p = inputs.p.copy()
+    n_f = int(p[L.P_N_MODES])
+    p[L.P_BIAS_ACC:L.P_BIAS_ACC + 3] = 0.0
+    dx = np.zeros_like(point.x)
+    aux = np.zeros(L.n_aux(n_f))
+    rhs(point.t_s, point.x, point.z, p, inputs.tables, point.u, np.zeros(3), dx, aux)
+    meas = np.zeros(L.N_MEAS)
+    hns_measure(point.t_s, point.x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
+    return float(-meas[L.M_F + 2]), float(meas[L.M_F + 1])

@@ -45,6 +45,14 @@ The navigation unit (HNS, Eqs. 12-19) measures the section rotation at its stati
     q_m    = q     - s sum theta_h eta'
     z'_m   = z' + l_h q - s sum phi_h eta'         drift rate of the unit, l_h = x_hns - x_cg
     z_m    = z  + l_h theta - s sum phi_h eta      its integral (the flight software's drift)
+    f_n    = (F_tvc + F_aero) / m + l_h q' - s sum phi_h eta''      lateral specific force along
+           = z'' - (F_x / m) theta + l_h q' - s sum phi_h eta''     the body n at the unit (load relief)
+
+The specific force is, as models.sensors measures it, the body-axes non-gravitational
+acceleration of the centre of mass plus the rigid lever-arm term and the elastic acceleration
+at the unit (the accelerometer is not turned by the section rotation there). Its rows are
+those of ``z''``, ``q'`` and ``eta''``: it has a direct feedthrough from the TVC command (the
+nozzle's inertial reaction through ``delta''``) and from the wind.
 
 Two representations (Eqs. 24-33): :func:`modal_model` writes the modes in mass-normalised
 modal coordinates eta as first-order equations, state
@@ -71,11 +79,14 @@ from sim import layout as L
 PLANES = ("pitch", "yaw")
 #: outputs of the plant models, in order
 OUTPUTS = ("e_rad", "q_m_rad_s", "zdot_m_m_s", "z_m_m", "theta_rad", "z_m", "delta_rad",
-           "alpha_rad")
+           "alpha_rad", "f_n_m_s2")
 #: inputs of the plant models, in order
 INPUTS = ("delta_cmd_rad", "wind_m_s")
-#: the measured outputs the flight software feeds back (attitude error, rate, drift rate)
-MEASURED = (0, 1, 2)
+#: the measured outputs the flight software feeds back (attitude error, rate, drift rate,
+#: lateral specific force of the load relief)
+MEASURED = (0, 1, 2, 8)
+#: index of the lateral specific force at the navigation unit in :data:`OUTPUTS`
+F_N = 8
 #: the classic channels (output name -> (plane, output index)) of :func:`channels`
 CHANNEL_NAMES = {"pitch": ("theta/delta_y", "z/delta_y"), "yaw": ("psi/delta_z", "y/delta_z")}
 
@@ -415,10 +426,21 @@ def modal_model(d: PlaneData) -> control.StateSpace:
     C[5, Z] = 1.0
     C[6, DL] = 1.0
     _alpha_row(d, C[7], D[7], TH, ZD)
+    _specific_force_row(d, A, B, C[F_N], D[F_N], TH, ZD, Q, DETA)
     names = (["theta", "q", "zdot", "z", "delta", "delta_dot"] + [f"eta_{i + 1}" for i in range(n)]
              + [f"eta_dot_{i + 1}" for i in range(n)])
     return control.ss(A, B, C, D, states=names, inputs=list(INPUTS), outputs=list(OUTPUTS),
                       name=f"{d.plane}_modal")
+
+
+def _specific_force_row(d, A, B, c_row, d_row, th, zd, q, deta, phi_h=None):
+    """Lateral specific force along n at the navigation unit (module docstring), from the rows of
+    ``z''`` (index ``zd``), ``q'`` (``q``) and the modal accelerations (``deta``)."""
+    phi_h = d.phi_h if phi_h is None else phi_h
+    l_h = d.x_hns_m - d.x_cg_m
+    c_row[:] = A[zd] + l_h * A[q] - d.sign * (phi_h @ A[deta])
+    c_row[th] -= d.axial_force_N / d.mass_kg
+    d_row[:] = B[zd] + l_h * B[q] - d.sign * (phi_h @ B[deta])
 
 
 def _alpha_row(d, c_row, d_row, th, zd):
@@ -530,6 +552,7 @@ def generalised_model(d: PlaneData) -> control.StateSpace:
     C[5, Z] = 1.0
     C[6, DL] = 1.0
     _alpha_row(d, C[7], D[7], TH, V + Z)
+    _specific_force_row(d, A, B, C[F_N], D[F_N], TH, V + Z, V + TH, slice(V + 2, V + 2 + n), phi_h=h_phi)
     names = (["theta", "z"] + [f"xi_{i + 1}" for i in range(n)] + ["delta"])
     names = names + [f"{nm}_dot" for nm in names]
     return control.ss(A, B, C, D, states=names, inputs=list(INPUTS), outputs=list(OUTPUTS),

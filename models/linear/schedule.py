@@ -17,10 +17,19 @@ At each design point (:func:`models.linear.points.design_points`) and for each p
 3. then the gains of both planes together by :func:`models.linear.synthesis.synthesise` (the
    flight software has one gain set for both planes), started from the previous point's gains
    and from a rigid-body pole placement;
-4. margins of the nominal loops and of every case of the envelope (:mod:`models.linear.uncertainty`).
+4. the load relief (:func:`choose_relief`): with the accelerometer channel low-passed at
+   :data:`W_LR_RAD_S`, the largest ``K_lr`` of :data:`K_LR_CANDIDATES` for which the rigid
+   gains, re-tuned from the H-infinity ones for the largest normalised margin slack with the
+   relief in the loop, meet :data:`RELIEF_NOMINAL` (the nominal requirements with a design
+   margin) in both planes and :data:`~models.linear.margins.DISPERSED` over the envelope; none
+   where the dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`;
+5. margins of the nominal loops and of every case of the envelope (:mod:`models.linear.uncertainty`)
+   with the law as flown (relief included).
 
 The tables are written in the flight software's format (sim/mission.py reads them):
-``ascent_gains.csv`` (``v_ng_m_s, K_theta, K_q, K_i, K_zdot, K_z``) and ``ascent_filters.csv``
+``ascent_gains.csv`` (``v_ng_m_s, K_theta, K_q, K_i, K_zdot, K_z, K_lr, w_lr_rad_s,
+f_ref_pitch_m_s2, f_ref_yaw_m_s2``, the last two the nominal flight's lateral specific force at
+the point, the load relief's reference) and ``ascent_filters.csv``
 (``v_ng_m_s`` then ``pitch_k_{b2,b1,b0,a2,a1,a0}`` and ``yaw_k_...``, k = 1..4), one row per
 design point; the flight software interpolates them linearly in V_ng and clamps outside.
 """
@@ -35,11 +44,11 @@ import numpy as np
 from models.linear import filters as flt
 from models.linear import uncertainty as unc
 from models.linear.loop import GAIN_NAMES, Loop
-from models.linear.margins import DISPERSED, NOMINAL, Margins
+from models.linear.margins import DISPERSED, NOMINAL, Margins, Requirements
 from models.linear.plant import PLANES, modal_model, plane_data
 from models.linear.points import design_points
-from models.linear.synthesis import (SynthesisResult, pole_placement_start, synthesise,
-                                     weights_for)
+from models.linear.synthesis import (SynthesisResult, exact_gamma, pole_placement_start,
+                                     synthesise, weights_for)
 
 #: robust notch sub-filters (Eq. 39): numerator and denominator damping
 NOTCH_ZETA_NUM = 0.02
@@ -49,6 +58,22 @@ LOW_PASS_FRACTION = 0.6
 LOW_PASS_ZETA = 0.7
 #: sections per plane in the tables (three notches, one low-pass)
 N_SECTIONS = 4
+#: load relief: corner of the accelerometer channel's first-order low-pass, rad/s (a third of
+#: the rigid crossover: the relief acts on the wind and its shears, seconds; above it the elastic
+#: pick-up and the TVC's own reaction at the unit would take the upper and bending margins)
+W_LR_RAD_S = 2.0
+#: candidate relief gains, rad per m/s^2, tried from the largest down
+K_LR_CANDIDATES = (0.06, 0.05, 0.04, 0.035, 0.03, 0.025, 0.02, 0.015, 0.0125, 0.01, 0.0075, 0.005, 0.0025)
+#: nominal requirements the relieved loop must meet: the nominal ones with a design margin of
+#: 1 dB on the rigid gain margins (the TVC play takes about 1 dB off the lower one at max q,
+#: open point 2 of docs/design.md), 3 deg of phase margin and 2 dB of bending gain margin
+RELIEF_NOMINAL = Requirements(NOMINAL.rigid_gm_dB + 1.0, NOMINAL.rigid_pm_deg + 3.0,
+                              NOMINAL.bending_gm_dB + 2.0, NOMINAL.bending_pm_deg)
+#: bounds of the factors on (K_theta, K_q, K_i) the re-tuning with the relief may apply
+RETUNE_BOUNDS = np.array([[0.5, 2.0], [0.5, 2.0], [0.5, 1.5]])
+#: no relief below this dynamic pressure (no wind load to relieve; the channel would only see
+#: the TVC's own reaction and the sensor noise)
+QBAR_MIN_RELIEF_PA = 2000.0
 
 
 def design_filter(d) -> flt.FilterDesign:
@@ -88,9 +113,11 @@ class PlaneDesign:
 @dataclass
 class PointDesign:
     point: object                     # FlightPoint
-    gains: np.ndarray
-    synthesis: SynthesisResult
+    gains: np.ndarray                 # the seven numbers flown: K_theta .. K_z, K_lr, w_lr
+    synthesis: SynthesisResult        # the H-infinity design of the attitude loop (no relief)
     planes: dict
+    f_ref_m_s2: tuple = (0.0, 0.0)    # nominal lateral specific force (pitch, yaw): the relief's reference
+    gamma_flown: float = math.nan     # the H-infinity cost of the law as flown (relief included)
 
     def misses(self) -> list:
         """Requirements missed at this point, as strings naming the plane and the case."""
@@ -108,8 +135,92 @@ def _loop(d, sections, gains, mission):
                 mission.sensor_delay_s + mission.actuator_delay_s, d.omega_rad_s)
 
 
-def design_point(point, vehicle, mission, previous=None, envelope=True) -> PointDesign:
-    """Filters, gains and margins at one flight point.
+def _slack(loops, gains, req: Requirements) -> float:
+    """Smallest margin slack over the loops, each normalised by its requirement (0: just met)."""
+    worst = math.inf
+    for lp in loops:
+        lpg = lp.with_gains(gains)
+        if not lpg.stable():
+            return -10.0
+        m = lpg.margins()
+        worst = min(worst, (m.gm_upper_dB - req.rigid_gm_dB) / req.rigid_gm_dB,
+                    (m.gm_lower_dB - req.rigid_gm_dB) / req.rigid_gm_dB,
+                    (m.pm_deg - req.rigid_pm_deg) / req.rigid_pm_deg,
+                    (m.min_bending_gm_dB - req.bending_gm_dB) / req.bending_gm_dB)
+    return worst
+
+
+def retune_for_relief(loops, gains, k_lr, w_lr=W_LR_RAD_S, maxiter=200) -> tuple:
+    """Re-tune K_theta, K_q, K_i from ``gains`` with the relief ``(k_lr, w_lr)`` in the loop.
+
+    The smallest change of the three gains (the sum of their squared log-factors, bounded by
+    :data:`RETUNE_BOUNDS`) for which :func:`_slack` against :data:`RELIEF_NOMINAL` is not
+    negative over the loops (both planes), by Nelder-Mead with a penalty: the H-infinity gains
+    are kept where the relief does not need a change (their bending roll-off is what holds the
+    dispersed bending margins). The relief lowers
+    the attitude loop's low-frequency gain (that is its purpose) and with it the lower gain
+    margin: the re-tuning trades integral gain for proportional and rate gain. The integral gain
+    is kept to at least half its H-infinity value: it holds the attitude (the relieved error)
+    against steady moments (thrust misalignment, centre-of-mass offset). Returns ``(gains, slack)``.
+    """
+    from scipy.optimize import minimize
+    g0 = np.array(gains, dtype=float)[:5]
+
+    lo, hi = np.log(RETUNE_BOUNDS[:, 0]), np.log(RETUNE_BOUNDS[:, 1])
+
+    def gains_of(x):
+        g = g0.copy()
+        g[:3] = g0[:3] * np.exp(lo + (hi - lo) * 0.5 * (1.0 + np.tanh(x)))
+        return np.array([*g, k_lr, w_lr])
+
+    x0 = np.arctanh(2.0 * (0.0 - lo) / (hi - lo) - 1.0)          # the H-infinity gains
+
+    def cost(x):
+        g = gains_of(x)
+        change = float(np.sum(np.log(g[:3] / g0[:3]) ** 2))
+        return change + 100.0 * max(0.0, -_slack(loops, g, RELIEF_NOMINAL))
+
+    simplex = x0 + 0.2 * np.vstack([np.zeros(3), np.eye(3)])
+    res = minimize(cost, x0, method="Nelder-Mead",
+                   options={"maxiter": maxiter, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": simplex})
+    g = gains_of(res.x)
+    return g, _slack(loops, g, RELIEF_NOMINAL)
+
+
+def _dispersed_misses(datas, filters, gains, mission) -> list:
+    """The dispersed requirements missed over the envelope (stops at the first case missing one)."""
+    for p, d in datas.items():
+        for case in unc.envelope():
+            m = _loop(unc.apply(d, case), filters[p].sections(), gains, mission).margins()
+            out = m.misses(DISPERSED)
+            if out:
+                return [f"{p} ({case.label}): {miss}" for miss in out]
+    return []
+
+
+def choose_relief(point, datas, filters, loops, gains, mission, envelope=True) -> np.ndarray:
+    """The load-relief gain at a point, and the rigid gains re-tuned with it (module docstring).
+
+    The largest ``K_lr`` of :data:`K_LR_CANDIDATES` whose re-tuned loops meet
+    :data:`RELIEF_NOMINAL` in both planes (and, with ``envelope``, :data:`DISPERSED` in every
+    case of the envelope); ``gains`` unchanged with ``K_lr = 0`` when none does or when the
+    dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`. Returns the seven numbers flown.
+    """
+    base = np.array([*np.asarray(gains, dtype=float)[:5], 0.0, 0.0])
+    if point.qbar_Pa < QBAR_MIN_RELIEF_PA:
+        return base
+    for k_lr in K_LR_CANDIDATES:
+        g, slack = retune_for_relief(loops, base, k_lr)
+        if slack < 0.0:
+            continue
+        if envelope and _dispersed_misses(datas, filters, g, mission):
+            continue
+        return g
+    return base
+
+
+def design_point(point, vehicle, mission, previous=None, envelope=True, relief=True) -> PointDesign:
+    """Filters, gains, load relief and margins at one flight point.
 
     Parameters
     ----------
@@ -118,9 +229,12 @@ def design_point(point, vehicle, mission, previous=None, envelope=True) -> Point
     mission : sim.mission.Mission
         For the flight software's period and delays.
     previous : array_like, optional
-        The previous point's gains (a start of the synthesis).
+        The previous point's H-infinity gains (a start of the synthesis).
     envelope : bool
-        Evaluate the margins over the uncertainty envelope too.
+        Evaluate the margins over the uncertainty envelope too (and require the dispersed ones
+        of the load relief).
+    relief : bool
+        Choose the load relief (:func:`choose_relief`); otherwise ``K_lr = 0``.
 
     Returns
     -------
@@ -132,18 +246,22 @@ def design_point(point, vehicle, mission, previous=None, envelope=True) -> Point
     weights = [weights_for(unc.mode1_range(datas[p])[0]) for p in PLANES]
     starts = [pole_placement_start(datas["pitch"])]
     if previous is not None:
-        starts.insert(0, previous)
+        starts.insert(0, np.asarray(previous, dtype=float)[:5])
     res = synthesise(loops, weights, starts)
+    gains = (choose_relief(point, datas, filters, loops, res.gains, mission, envelope) if relief
+             else np.array([*res.gains[:5], 0.0, 0.0]))
     planes = {}
     for p, lp in zip(PLANES, loops):
-        lp = lp.with_gains(res.gains)
+        lp = lp.with_gains(gains)
         pd = PlaneDesign(plane=p, data=datas[p], filter=filters[p], loop=lp, margins=lp.margins())
         if envelope:
             for case in unc.envelope():
                 dd = unc.apply(datas[p], case)
-                pd.dispersed.append((case, _loop(dd, filters[p].sections(), res.gains, mission).margins()))
+                pd.dispersed.append((case, _loop(dd, filters[p].sections(), gains, mission).margins()))
         planes[p] = pd
-    return PointDesign(point=point, gains=res.gains, synthesis=res, planes=planes)
+    gamma_flown = (res.gamma if gains[5] == 0.0 else
+                   max(exact_gamma(planes[p].loop, w) for p, w in zip(PLANES, weights)))
+    return PointDesign(point=point, gains=gains, synthesis=res, planes=planes, gamma_flown=gamma_flown)
 
 
 def design_ascent(flight, n_points=None, envelope=True, progress=None) -> list:
@@ -162,13 +280,15 @@ def design_ascent(flight, n_points=None, envelope=True, progress=None) -> list:
     -------
     list of PointDesign
     """
+    from models.linear.numerical import nominal_specific_force
     from models.linear.points import N_POINTS
     pts = design_points(flight, N_POINTS if n_points is None else n_points)
     out = []
     previous = None
     for k, pt in enumerate(pts):
         pd = design_point(pt, flight.vehicle, flight.mission, previous, envelope)
-        previous = pd.gains
+        pd.f_ref_m_s2 = nominal_specific_force(flight.inputs, pt)
+        previous = pd.synthesis.gains
         out.append(pd)
         if progress is not None:
             progress(k, pd)
@@ -177,8 +297,9 @@ def design_ascent(flight, n_points=None, envelope=True, progress=None) -> list:
 
 # --- tables ------------------------------------------------------------------------------------------
 def gains_table(designs) -> np.ndarray:
-    """Rows ``(v_ng, K_theta, K_q, K_i, K_zdot, K_z)``."""
-    return np.array([[d.point.v_ng_m_s, *d.gains] for d in designs])
+    """Rows ``(v_ng, K_theta, K_q, K_i, K_zdot, K_z, K_lr, w_lr, f_ref_pitch, f_ref_yaw)``
+    (sim.mission.GAIN_COLUMNS)."""
+    return np.array([[d.point.v_ng_m_s, *d.gains, *d.f_ref_m_s2] for d in designs])
 
 
 def filters_table(designs) -> np.ndarray:
@@ -202,7 +323,7 @@ def _format(v: float) -> str:
 
 def write_tables(designs, directory, command="python -m sim design") -> tuple:
     """Write ``ascent_gains.csv`` and ``ascent_filters.csv`` into ``directory``; returns the paths."""
-    from sim.mission import filter_columns
+    from sim.mission import GAIN_COLUMNS, filter_columns
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     gains = gains_table(designs)
@@ -212,8 +333,12 @@ def write_tables(designs, directory, command="python -m sim design") -> tuple:
             f"# {len(designs)} design points along the nominal ascent; units rad/rad, rad/(rad/s),\n"
             "# rad/(rad s), rad/(m/s), rad/m. K_z is held at zero and K_zdot bounded: the flight\n"
             "# software's drift is not relative to the reference trajectory (docs/design.md).\n"
+            "# Load relief: K_lr rad/(m/s^2) on the lateral specific force at the HNS, low-passed at\n"
+            "# w_lr rad/s, relative to the nominal flight's f_ref m/s^2 (pitch, yaw); K_lr is the\n"
+            "# largest meeting the margin requirements with a design margin, the rigid gains\n"
+            "# re-tuned with it (models/linear/schedule.py).\n"
             f"# Regenerate: {command}\n")
-    lines = [head + ",".join(("v_ng_m_s",) + GAIN_NAMES)]
+    lines = [head + ",".join(GAIN_COLUMNS)]
     lines += [",".join(_format(v) for v in row) for row in gains]
     gpath.write_text("\n".join(lines) + "\n")
     filters = filters_table(designs)
@@ -232,7 +357,7 @@ def write_tables(designs, directory, command="python -m sim design") -> tuple:
 
 # --- the margins table ----------------------------------------------------------------------------------
 MARGIN_COLUMNS = ("t_s", "v_ng_m_s", "qbar_Pa", "mach", "K_theta", "K_q", "K_i", "K_zdot", "K_z",
-                  "gamma", "gamma_pitch", "gamma_yaw")
+                  "K_lr", "w_lr_rad_s", "gamma", "gamma_pitch", "gamma_yaw", "gamma_flown")
 
 
 def margins_rows(designs) -> list:
@@ -244,6 +369,8 @@ def margins_rows(designs) -> list:
         r.update(dict(zip(GAIN_NAMES, (float(g) for g in d.gains))))
         r["gamma"] = d.synthesis.gamma
         r["gamma_pitch"], r["gamma_yaw"] = d.synthesis.gamma_planes
+        r["gamma_flown"] = d.gamma_flown
+        r["f_ref_pitch_m_s2"], r["f_ref_yaw_m_s2"] = d.f_ref_m_s2
         for p, pd in d.planes.items():
             m = pd.margins
             r[f"{p}_gm_upper_dB"] = m.gm_upper_dB
@@ -285,16 +412,17 @@ def margins_markdown(designs) -> str:
             return "-"
         return "inf" if math.isinf(v) else f"{v:.{nd}f}"
 
-    lines = ["| t s | V_ng m/s | qbar kPa | K_theta | K_q | K_i | gamma | GM+ dB | GM- dB | PM deg | w_c rad/s "
-             "| bend GM dB | bend PM | disp GM+ | disp GM- | disp PM | disp bend GM | disp bend PM | misses |",
-             "|" + "---|" * 19]
+    lines = ["| t s | V_ng m/s | qbar kPa | K_theta | K_q | K_i | K_lr | gamma | gamma flown | GM+ dB | GM- dB "
+             "| PM deg | w_c rad/s | bend GM dB | bend PM | disp GM+ | disp GM- | disp PM | disp bend GM "
+             "| disp bend PM | misses |",
+             "|" + "---|" * 21]
     for r in margins_rows(designs):
         def both(key, disp=False):
             pre = "dispersed_" if disp else ""
             return min(r.get(f"pitch_{pre}{key}", math.inf), r.get(f"yaw_{pre}{key}", math.inf))
         lines.append("| " + " | ".join([
             f(r["t_s"]), f(r["v_ng_m_s"], 0), f(r["qbar_Pa"] / 1e3, 2), f(r["K_theta"], 3), f(r["K_q"], 3),
-            f(r["K_i"], 3), f(r["gamma"], 3), f(both("gm_upper_dB")), f(both("gm_lower_dB")),
+            f(r["K_i"], 3), f(r["K_lr"], 3), f(r["gamma"], 3), f(r["gamma_flown"], 3), f(both("gm_upper_dB")), f(both("gm_lower_dB")),
             f(both("pm_deg")), f(min(r["pitch_w_crossover_rad_s"], r["yaw_w_crossover_rad_s"]), 2),
             f(both("bending_gm_dB")), f(both("bending_pm_deg")),
             f(both("gm_upper_dB", True)), f(both("gm_lower_dB", True)), f(both("pm_deg", True)),

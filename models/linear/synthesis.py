@@ -46,7 +46,7 @@ import control
 import numpy as np
 from scipy.optimize import minimize
 
-from models.linear.loop import Loop, controller_response
+from models.linear.loop import Loop, controller_matrices, controller_response
 from models.linear.margins import alias
 
 #: balanced disk margin required of the rigid loop (gain margins +-6 dB, phase margin 37 deg)
@@ -141,31 +141,24 @@ class _ClosedLoop:
         self.T = lp.T
 
     def matrix(self, gains):
-        k_th, k_q, k_i, k_zd, k_z = gains
-        T = self.T
-        n, nf = self.Ap.shape[0], self.Af.shape[0]
-        Dc = np.array([k_th + k_i * T, k_q, k_zd + k_z * T])
-        # controller states: integral of e (and of z' when K_z != 0)
-        ints = [0] if k_z == 0.0 else [0, 2]
-        Kc = np.array([k_i] if k_z == 0.0 else [k_i, k_z])
-        ni = len(ints)
-        N = n + ni + nf
+        Ac, Bc, Cc, Dc = controller_matrices(gains, self.T)
+        n, nc, nf = self.Ap.shape[0], Ac.shape[0], self.Af.shape[0]
+        N = n + nc + nf
         A = np.zeros((N, N))
-        r_x = Dc @ self.Cp                  # raw command from the plant state
-        # u = Cf xf - Df r,  r = Kc s + r_x x
+        r_x = Dc[0] @ self.Cp               # raw command from the plant state
+        # r = Cc xc + r_x x ; u = Cf xf - Df r ; xf' = Af xf - Bf r ; xc' = Ac xc + Bc Cp x
         u_x = -self.Df[0, 0] * r_x
-        u_s = -self.Df[0, 0] * Kc
-        u_f = self.Cf[0]
+        u_c = -self.Df[0, 0] * Cc[0]
         A[:n, :n] = self.Ap + self.Bp @ u_x[None, :]
-        A[:n, n:n + ni] = self.Bp @ u_s[None, :]
-        A[:n, n + ni:] = self.Bp @ u_f[None, :] if nf else 0.0
-        for k, j in enumerate(ints):
-            A[n + k, :n] = T * self.Cp[j]
-            A[n + k, n + k] = 1.0
+        A[:n, n:n + nc] = self.Bp @ u_c[None, :]
         if nf:
-            A[n + ni:, :n] = -self.Bf @ r_x[None, :]
-            A[n + ni:, n:n + ni] = -self.Bf @ Kc[None, :]
-            A[n + ni:, n + ni:] = self.Af
+            A[:n, n + nc:] = self.Bp @ self.Cf[0][None, :]
+        A[n:n + nc, :n] = Bc @ self.Cp
+        A[n:n + nc, n:n + nc] = Ac
+        if nf:
+            A[n + nc:, :n] = -self.Bf @ r_x[None, :]
+            A[n + nc:, n:n + nc] = -self.Bf @ Cc
+            A[n + nc:, n + nc:] = self.Af
         return A
 
     def spectral_radius(self, gains):
@@ -182,7 +175,7 @@ def pole_placement_start(d, omega=3.0, zeta=0.7, a=0.5):
 
 @dataclass
 class SynthesisResult:
-    gains: np.ndarray          # K_theta, K_q, K_i, K_zdot, K_z
+    gains: np.ndarray          # K_theta, K_q, K_i, K_zdot, K_z, K_lr, w_lr
     gamma_grid: float          # on the design grid
     gamma: float               # exact (linfnorm), max over the planes
     gamma_planes: tuple        # exact, per plane
@@ -190,7 +183,8 @@ class SynthesisResult:
     iterations: int
 
 
-def synthesise(loops, weights, starts, kzdot_max=KZDOT_MAX_RAD_M_S, maxiter=600) -> SynthesisResult:
+def synthesise(loops, weights, starts, kzdot_max=KZDOT_MAX_RAD_M_S, maxiter=600,
+               k_lr=0.0, w_lr=0.0) -> SynthesisResult:
     """Minimise the weighted closed-loop H-infinity norm over (K_theta, K_q, K_i, K_zdot).
 
     Parameters
@@ -203,13 +197,16 @@ def synthesise(loops, weights, starts, kzdot_max=KZDOT_MAX_RAD_M_S, maxiter=600)
         Initial gain vectors (K_theta, K_q, K_i, K_zdot, K_z); the best result is kept.
     kzdot_max : float
         Bound on |K_zdot|, rad/(m/s) (K_z is held at zero).
+    k_lr, w_lr : float
+        The load-relief gain, rad/(m/s^2), and its low-pass corner, rad/s, held fixed in the loop (chosen outside, by
+        :func:`models.linear.schedule.design_point`).
     maxiter : int
         Nelder-Mead iterations per start.
 
     Returns
     -------
     SynthesisResult
-        Gains, gamma on the design grid and exact (linfnorm), per plane, the closed loop's
+        Gains (K_theta, K_q, K_i, K_zdot, K_z, K_lr, w_lr), gamma on the design grid and exact (linfnorm), per plane, the closed loop's
         spectral radius.
     """
     grid = design_grid(loops)
@@ -217,7 +214,7 @@ def synthesise(loops, weights, starts, kzdot_max=KZDOT_MAX_RAD_M_S, maxiter=600)
 
     def gains_of(x):
         return np.array([math.exp(x[0]), math.exp(x[1]), math.exp(x[2]),
-                         kzdot_max * math.tanh(x[3]), 0.0])
+                         kzdot_max * math.tanh(x[3]), 0.0, k_lr, w_lr])
 
     def cost(x):
         g = gains_of(x)
