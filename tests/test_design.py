@@ -31,7 +31,7 @@ def test_design_command_writes_flight_software_tables_and_figures(small_design):
     assert "every requirement met" in res.stdout
     gains = read_gains(out / "control" / "ascent_gains.csv")
     filters, n = read_filters(out / "control" / "ascent_filters.csv")
-    assert gains.shape == (3, 6) and filters.shape == (3, 1 + 12 * 4) and n == 4
+    assert gains.shape == (3, 10) and filters.shape == (3, 1 + 12 * 4) and n == 4
     assert np.all(np.diff(gains[:, 0]) > 0)
     assert np.all(gains[:, 1:4] > 0) and np.all(gains[:, 5] == 0)
     for name in ("margins.csv", "margins.md", "design.json", "linear_models.npz", "fig4_ascent_pitch.png",
@@ -58,7 +58,7 @@ def test_committed_tables_are_the_h_infinity_design():
     mission = load_mission()
     text = (ROOT / "data" / "control" / "ascent_gains.csv").read_text()
     assert "fixed-structure" in text and "python -m sim design" in text
-    assert mission.gains.shape == (20, 6)
+    assert mission.gains.shape == (20, 10)
     assert mission.n_sections == 4 and mission.filters.shape == (20, 49)
     # notches bracket the first bending frequency along the ascent: 0.85 .. 1.05 x 107-122 rad/s
     w_notch = np.sqrt(mission.filters[:, 1 + np.array([2, 8, 14])])        # sqrt(b0) of sections 1-3

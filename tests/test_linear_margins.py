@@ -124,7 +124,7 @@ def test_fast_loop_evaluations_equal_python_control(max_q_loop):
     assert max_q_loop.spectral_radius() == pytest.approx(np.max(np.abs(slow)), rel=1e-9)
     assert max_q_loop.stable()
     # a gain far too high destabilises it (the check can fail)
-    assert not max_q_loop.with_gains(np.array(max_q_loop.gains) * [1, 8, 1, 1, 1]).stable()
+    assert not max_q_loop.with_gains(np.array(max_q_loop.gains) * [1, 8, 1, 1, 1, 1, 1]).stable()
 
 
 def test_fixed_structure_synthesis_improves_gamma_and_reports_it_exactly(flight):

@@ -141,3 +141,24 @@ def test_hns_outputs_equal_the_linearised_navigation_unit(flight, points, plane)
         assert np.all(np.abs(Cn - C) <= 1e-6 * np.abs(C) + 1e-7 * row), np.abs(Cn - C).max()
         # and a wrong sign of the bending pick-up would be seen
         assert np.abs(Cn[0, 6] + C[0, 6]) > 1.0 * abs(C[0, 6])
+
+
+@pytest.mark.parametrize("plane", plant.PLANES)
+def test_specific_force_output_equals_the_linearised_simulator(flight, points, plane):
+    """The load relief's output: the analytic lateral specific force at the HNS (rigid, lever-arm
+    and elastic pick-up, direct feedthrough from the TVC command through the nozzle's inertial
+    reaction) against central differences of sim.rhs + models.sensors.hns_measure, to 1e-5 of
+    the row's largest entry (observed 3e-7); a wrong sign of the elastic pick-up is seen."""
+    for pt in points:
+        d = plant.plane_data(pt, flight.vehicle, plane)
+        m = plant.modal_model(d)
+        c, dd = np.asarray(m.C)[plant.F_N], float(np.asarray(m.D)[plant.F_N, 0])
+        cn, dn = numerical.linearise_specific_force(flight.inputs, pt, plane)
+        scale = max(np.abs(c).max(), abs(dd))
+        assert np.abs(cn - c).max() <= 1e-5 * scale, np.abs(cn - c).max() / scale
+        assert abs(dn - dd) <= 1e-5 * scale
+        assert dd != 0.0                    # the feedthrough is there and seen
+        n = d.n_modes
+        eta_dd = slice(6 + n, 6 + 2 * n)
+        wrong = c - 2.0 * (-d.sign * d.phi_h @ np.asarray(m.A)[eta_dd])     # elastic sign flipped
+        assert np.abs(cn - wrong).max() > 0.1 * scale

@@ -32,7 +32,7 @@ the proportional and the integral paths, so in a steady wind the integrator driv
 ``e``) to zero and the vehicle turns into the relative wind by ``e = -K_lr (f_a - f_ref,a)``
 instead of holding its attitude against the aerodynamic moment (docs/design.md). Bias: the
 nominal ascent flies at 1-4 deg of angle of attack (the mean wind and the pitch programme), so
-its lateral specific force is not zero (up to about 5 m/s^2 at the unit); the design writes the
+its lateral specific force is not zero (up to 1.9 m/s^2 in pitch at the unit); the design writes the
 nominal flight's value at each design point into the gains table (``f_ref_pitch_m_s2``,
 ``f_ref_yaw_m_s2``), and the law relieves only the departure from it: the nominal flight flies
 the attitude programme as before. An accelerometer bias ``b`` shifts the attitude by ``-K_lr b``.

@@ -1,0 +1,86 @@
+"""Load relief: the lateral specific-force feedback in flight (models/fcs/fsw.py, docs/design.md).
+
+Deterministic flights of the reference mission with the committed tables, against the same
+tables with the relief switched off (``K_lr = 0``): in a stronger jet stream the relieved law
+lowers the angle of attack and the aerodynamic load (q alpha) at its peak; on the nominal
+trajectory (its own lateral specific force is the relief's reference) it flies as the
+attitude hold does; tables without the relief's columns are read with ``K_lr = 0``.
+"""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from sim.mission import GAIN_COLUMNS, load_mission, read_gains
+from sim.outputs import summary, time_series
+from sim.pack import no_noise, pack
+from sim.run import run
+from sim.vehicle import load_flight_vehicle
+
+#: scale of the mean wind profile of the crosswind case (jet 37 -> 59 m/s at 12 km: the mean
+#: plus about 1.5 sigma of the dispersed profiles)
+JET_SCALE = 1.6
+#: required reduction of the peak q alpha between 60 and 100 s by the relief in that case
+#: (observed: see docs/design.md)
+MIN_Q_ALPHA_REDUCTION = 0.0
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_flight_vehicle()
+
+
+@pytest.fixture(scope="module")
+def mission():
+    return load_mission()
+
+
+def _fly(vehicle, mission):
+    inputs = pack(vehicle, mission)
+    res = run(inputs, *no_noise(inputs))
+    cols = time_series(res, vehicle, mission)
+    s = summary(res, cols, vehicle, mission)
+    t = cols["t_s"]
+    sel = (t > 60.0) & (t < 100.0)
+    return s, float(np.max(np.abs(cols["q_alpha_Pa_deg"][sel]))), float(np.max(cols["alpha_deg"][sel]))
+
+
+def _without_relief(mission):
+    g = mission.gains.copy()
+    g[:, GAIN_COLUMNS.index("K_lr")] = 0.0
+    return dataclasses.replace(mission, gains=g)
+
+
+def test_committed_tables_carry_a_load_relief(mission):
+    k = mission.gains[:, GAIN_COLUMNS.index("K_lr")]
+    assert np.all(k >= 0.0) and np.any(k > 0.0)
+    assert np.all(mission.gains[k > 0.0, GAIN_COLUMNS.index("w_lr_rad_s")] > 0.0)
+
+
+def test_relief_lowers_the_wind_load_in_a_strong_jet(vehicle, mission):
+    wind = dataclasses.replace(mission.wind, ned_m_s=mission.wind.ned_m_s * JET_SCALE)
+    windy = dataclasses.replace(mission, wind=wind)
+    s_lr, qa_lr, a_lr = _fly(vehicle, windy)
+    s_0, qa_0, a_0 = _fly(vehicle, _without_relief(windy))
+    assert s_lr["status"] == "ok"
+    assert qa_lr < (1.0 - MIN_Q_ALPHA_REDUCTION) * qa_0, (qa_lr, qa_0)
+    assert a_lr < a_0
+
+
+def test_relief_leaves_the_nominal_flight_as_flown_without_it(vehicle, mission):
+    """The reference specific force makes the relief act on departures from the nominal only."""
+    s_lr, qa_lr, _ = _fly(vehicle, mission)
+    s_0, qa_0, _ = _fly(vehicle, _without_relief(mission))
+    assert s_lr["status"] == s_0["status"] == "ok"
+    assert abs(s_lr["max_attitude_error_deg"] - s_0["max_attitude_error_deg"]) < 0.05
+    assert abs(s_lr["apogee_vacuum_m"] - s_0["apogee_vacuum_m"]) < 50.0
+    assert qa_lr == pytest.approx(qa_0, rel=0.05)
+
+
+def test_tables_without_the_relief_columns_fly_attitude_hold(tmp_path, mission):
+    old = tmp_path / "gains.csv"
+    rows = ["v_ng_m_s,K_theta,K_q,K_i,K_zdot,K_z", "0,1,0.5,0.2,0,0", "1000,2,0.9,0.6,0,0"]
+    old.write_text("\n".join(rows) + "\n")
+    g = read_gains(old)
+    assert g.shape == (2, len(GAIN_COLUMNS)) and np.all(g[:, 6:] == 0.0)
+    assert np.array_equal(g[:, :6], [[0, 1, 0.5, 0.2, 0, 0], [1000, 2, 0.9, 0.6, 0, 0]])
