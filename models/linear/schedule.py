@@ -22,7 +22,8 @@ At each design point (:func:`models.linear.points.design_points`) and for each p
    gains, re-tuned from the H-infinity ones for the largest normalised margin slack with the
    relief in the loop, meet :data:`RELIEF_NOMINAL` (the nominal requirements with a design
    margin) in both planes and :data:`~models.linear.margins.DISPERSED` over the envelope; none
-   where the dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`;
+   where the dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`; then the schedule is
+   smoothed to a slope of at most :data:`K_LR_SLOPE` in V_ng (:func:`design_ascent`);
 5. margins of the nominal loops and of every case of the envelope (:mod:`models.linear.uncertainty`)
    with the law as flown (relief included).
 
@@ -71,6 +72,10 @@ RELIEF_NOMINAL = Requirements(NOMINAL.rigid_gm_dB + 1.0, NOMINAL.rigid_pm_deg + 
                               NOMINAL.bending_gm_dB + 2.0, NOMINAL.bending_pm_deg)
 #: bounds of the factors on (K_theta, K_q, K_i) the re-tuning with the relief may apply
 RETUNE_BOUNDS = np.array([[0.5, 2.0], [0.5, 2.0], [0.5, 1.5]])
+#: largest change of K_lr per m/s of V_ng along the schedule, rad/(m/s^2) per m/s (0.01 between
+#: design points 80 m/s apart): the frozen-point analysis holds for a slowly varying schedule
+#: (the max-q measurement's windows span +-7 s, where an unsmoothed K_lr jumps from 0.05 to 0.0075)
+K_LR_SLOPE = 1.25e-4
 #: no relief below this dynamic pressure (no wind load to relieve; the channel would only see
 #: the TVC's own reaction and the sensor noise)
 QBAR_MIN_RELIEF_PA = 2000.0
@@ -198,18 +203,23 @@ def _dispersed_misses(datas, filters, gains, mission) -> list:
     return []
 
 
-def choose_relief(point, datas, filters, loops, gains, mission, envelope=True) -> np.ndarray:
+def choose_relief(point, datas, filters, loops, gains, mission, envelope=True,
+                  k_lr_max=math.inf) -> np.ndarray:
     """The load-relief gain at a point, and the rigid gains re-tuned with it (module docstring).
 
     The largest ``K_lr`` of :data:`K_LR_CANDIDATES` whose re-tuned loops meet
     :data:`RELIEF_NOMINAL` in both planes (and, with ``envelope``, :data:`DISPERSED` in every
     case of the envelope); ``gains`` unchanged with ``K_lr = 0`` when none does or when the
-    dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`. Returns the seven numbers flown.
+    dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`. ``k_lr_max`` caps the candidates (and
+    is tried first when it is below the largest). Returns the seven numbers flown.
     """
     base = np.array([*np.asarray(gains, dtype=float)[:5], 0.0, 0.0])
     if point.qbar_Pa < QBAR_MIN_RELIEF_PA:
         return base
-    for k_lr in K_LR_CANDIDATES:
+    cands = [k for k in K_LR_CANDIDATES if k <= k_lr_max]
+    if k_lr_max < K_LR_CANDIDATES[0] and k_lr_max > 0.0 and k_lr_max not in cands:
+        cands.insert(0, k_lr_max)
+    for k_lr in cands:
         g, slack = retune_for_relief(loops, base, k_lr)
         if slack < 0.0:
             continue
@@ -219,7 +229,8 @@ def choose_relief(point, datas, filters, loops, gains, mission, envelope=True) -
     return base
 
 
-def design_point(point, vehicle, mission, previous=None, envelope=True, relief=True) -> PointDesign:
+def design_point(point, vehicle, mission, previous=None, envelope=True, relief=True,
+                 k_lr_max=math.inf) -> PointDesign:
     """Filters, gains, load relief and margins at one flight point.
 
     Parameters
@@ -235,6 +246,8 @@ def design_point(point, vehicle, mission, previous=None, envelope=True, relief=T
         of the load relief).
     relief : bool
         Choose the load relief (:func:`choose_relief`); otherwise ``K_lr = 0``.
+    k_lr_max : float
+        Cap of the relief gain (the schedule's smoothness, :func:`design_ascent`).
 
     Returns
     -------
@@ -248,7 +261,7 @@ def design_point(point, vehicle, mission, previous=None, envelope=True, relief=T
     if previous is not None:
         starts.insert(0, np.asarray(previous, dtype=float)[:5])
     res = synthesise(loops, weights, starts)
-    gains = (choose_relief(point, datas, filters, loops, res.gains, mission, envelope) if relief
+    gains = (choose_relief(point, datas, filters, loops, res.gains, mission, envelope, k_lr_max) if relief
              else np.array([*res.gains[:5], 0.0, 0.0]))
     planes = {}
     for p, lp in zip(PLANES, loops):
@@ -285,13 +298,28 @@ def design_ascent(flight, n_points=None, envelope=True, progress=None) -> list:
     pts = design_points(flight, N_POINTS if n_points is None else n_points)
     out = []
     previous = None
+    starts = []
     for k, pt in enumerate(pts):
         pd = design_point(pt, flight.vehicle, flight.mission, previous, envelope)
         pd.f_ref_m_s2 = nominal_specific_force(flight.inputs, pt)
+        starts.append(previous)
         previous = pd.synthesis.gains
         out.append(pd)
         if progress is not None:
             progress(k, pd)
+    # a slowly varying relief: the largest schedule below the chosen K_lr with a bounded slope
+    # in V_ng (a K_lr lowered there is re-checked, and lowered further if it misses)
+    v = np.array([d.point.v_ng_m_s for d in out])
+    k_lr = np.array([d.gains[5] for d in out])
+    cap = np.min(k_lr[None, :] + K_LR_SLOPE * np.abs(v[:, None] - v[None, :]), axis=1)
+    for k, pt in enumerate(pts):
+        if cap[k] < k_lr[k] - 1e-12:
+            f_ref = out[k].f_ref_m_s2
+            out[k] = design_point(pt, flight.vehicle, flight.mission, starts[k], envelope,
+                                  k_lr_max=float(cap[k]))
+            out[k].f_ref_m_s2 = f_ref
+            if progress is not None:
+                progress(k, out[k])
     return out
 
 
