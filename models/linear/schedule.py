@@ -76,9 +76,12 @@ RETUNE_BOUNDS = np.array([[0.5, 2.0], [0.5, 2.0], [0.5, 1.5]])
 #: design points 80 m/s apart): the frozen-point analysis holds for a slowly varying schedule
 #: (the max-q measurement's windows span +-7 s, where an unsmoothed K_lr jumps from 0.05 to 0.0075)
 K_LR_SLOPE = 1.25e-4
-#: no relief below this dynamic pressure (no wind load to relieve; the channel would only see
-#: the TVC's own reaction and the sensor noise)
-QBAR_MIN_RELIEF_PA = 2000.0
+#: no relief below this dynamic pressure: the wind loads there are a fraction of the TVC's
+#: authority (the campaign's divergences start above 12 kPa), and the channel would mostly see
+#: the TVC's own reaction, the sensor noise and the modes' accelerations (whose integration
+#: error at the 1 ms step the relief carries into the attitude: with relief from 2 kPa the
+#: first 30 s exceed the integrator's stated quaternion bound, tests/test_flight.py)
+QBAR_MIN_RELIEF_PA = 5000.0
 
 
 def design_filter(d) -> flt.FilterDesign:
