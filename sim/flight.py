@@ -204,8 +204,6 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
             rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, STEP, mw, msc,
                        tc, (i + 1) * h)
         for k in range(n_eta):
-            a = abs(x[X_ETA + k])
-            if a > out_peak[k]:
-                out_peak[k] = a
+            out_peak[k] = max(out_peak[k], abs(x[X_ETA + k]))
         i += 1
     return rows, status, i * h

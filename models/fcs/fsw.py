@@ -64,13 +64,14 @@ from sim.layout import M_F, M_Q, M_R, M_T, M_V, M_W, U_DELTA, U_ENGINE, U_RCS, U
 
 
 @njit(cache=True)
-def interp_rows(table, value, col):
-    """Linear interpolation of ``table[:, col]`` against ``table[:, 0]`` (sorted), clamped."""
+def row_interval(table, value):
+    """Rows ``(lo, hi)`` of ``table[:, 0]`` (sorted) around ``value`` and the fraction ``s``
+    between them, clamped at the ends (``lo = hi``, ``s = 0``)."""
     n = table.shape[0]
     if n == 1 or value <= table[0, 0]:
-        return table[0, col]
+        return 0, 0, 0.0
     if value >= table[n - 1, 0]:
-        return table[n - 1, col]
+        return n - 1, n - 1, 0.0
     lo, hi = 0, n - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -78,8 +79,20 @@ def interp_rows(table, value, col):
             lo = mid
         else:
             hi = mid
-    s = (value - table[lo, 0]) / (table[hi, 0] - table[lo, 0])
+    return lo, hi, (value - table[lo, 0]) / (table[hi, 0] - table[lo, 0])
+
+
+@njit(cache=True, inline="always")
+def at_interval(table, lo, hi, s, col):
+    """``table[:, col]`` interpolated in the interval of :func:`row_interval`."""
     return table[lo, col] + s * (table[hi, col] - table[lo, col])
+
+
+@njit(cache=True)
+def interp_rows(table, value, col):
+    """Linear interpolation of ``table[:, col]`` against ``table[:, 0]`` (sorted), clamped."""
+    lo, hi, s = row_interval(table, value)
+    return at_interval(table, lo, hi, s, col)
 
 
 @njit(cache=True)
@@ -167,27 +180,32 @@ def fsw_tick(t, meas, fs, fp, ftab, u, fo, work):
     d_rate_y = c_cmd[3] * vrx + c_cmd[4] * vry + c_cmd[5] * vrz
 
     # --- control ----------------------------------------------------------------------------------------
-    k_th = interp_rows(ftab.gains, v_ng, 1)
-    k_q = interp_rows(ftab.gains, v_ng, 2)
-    k_i = interp_rows(ftab.gains, v_ng, 3)
-    k_zd = interp_rows(ftab.gains, v_ng, 4)
-    k_z = interp_rows(ftab.gains, v_ng, 5)
-    k_lr = interp_rows(ftab.gains, v_ng, 6)
-    w_lr = interp_rows(ftab.gains, v_ng, 7)
+    # (the schedules' intervals are found once per tick, then every column is interpolated there)
+    gains = ftab.gains
+    g0, g1, gs = row_interval(gains, v_ng)
+    k_th = at_interval(gains, g0, g1, gs, 1)
+    k_q = at_interval(gains, g0, g1, gs, 2)
+    k_i = at_interval(gains, g0, g1, gs, 3)
+    k_zd = at_interval(gains, g0, g1, gs, 4)
+    k_z = at_interval(gains, g0, g1, gs, 5)
+    k_lr = at_interval(gains, g0, g1, gs, 6)
+    w_lr = at_interval(gains, g0, g1, gs, 7)
     # load relief: lateral specific force along each plane's n, less the nominal flight's, low-passed
     a_lr = 1.0 - math.exp(-w_lr * period) if w_lr > 0.0 else 1.0
-    fs[S_F_LAT] += a_lr * (-meas[M_F + 2] - interp_rows(ftab.gains, v_ng, 8) - fs[S_F_LAT])
-    fs[S_F_LAT + 1] += a_lr * (meas[M_F + 1] - interp_rows(ftab.gains, v_ng, 9) - fs[S_F_LAT + 1])
+    fs[S_F_LAT] += a_lr * (-meas[M_F + 2] - at_interval(gains, g0, g1, gs, 8) - fs[S_F_LAT])
+    fs[S_F_LAT + 1] += a_lr * (meas[M_F + 1] - at_interval(gains, g0, g1, gs, 9) - fs[S_F_LAT + 1])
     f_lat_p = fs[S_F_LAT]
     f_lat_y = fs[S_F_LAT + 1]
     f_states = N_FS_FIXED
     f_coef = N_FS_FIXED + 4 * n_sec
+    filt = ftab.filters
+    f0, f1, fsf = row_interval(filt, v_ng)
     for plane in range(2):
         for k in range(n_sec):
             col = 1 + (plane * n_sec + k) * 6
-            tustin_section(interp_rows(ftab.filters, v_ng, col), interp_rows(ftab.filters, v_ng, col + 1),
-                           interp_rows(ftab.filters, v_ng, col + 2), interp_rows(ftab.filters, v_ng, col + 3),
-                           interp_rows(ftab.filters, v_ng, col + 4), interp_rows(ftab.filters, v_ng, col + 5),
+            tustin_section(at_interval(filt, f0, f1, fsf, col), at_interval(filt, f0, f1, fsf, col + 1),
+                           at_interval(filt, f0, f1, fsf, col + 2), at_interval(filt, f0, f1, fsf, col + 3),
+                           at_interval(filt, f0, f1, fsf, col + 4), at_interval(filt, f0, f1, fsf, col + 5),
                            period, fs, f_coef + (plane * n_sec + k) * 5)
     # the TVC steers through the ascent and the engine's tail-off after the cut-off
     steering = phase == PHASE_ASCENT or (phase == PHASE_COAST and t - fs[S_T_MECO] < fp[F_TAILOFF_S])
