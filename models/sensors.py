@@ -14,6 +14,30 @@ with the elastic rotations theta_el = (0, -sum theta_p eta_p, +sum theta_y eta_y
 displacements (v_el, w_el) = (sum phi_y eta_y, sum phi_p eta_p) (models.bending's mapping;
 theta is the section rotation at the unit, what a gyro turns with).
 Noise is white, of the given 1-sigma per sample, from pre-drawn standard normal numbers.
+
+The specific force the flight software receives is, like a real IMU's delta-v output, the
+**average over the sampling interval** ``[t - T, t]`` (``T`` the flight-software period) of the
+expression above, ``f_S = Delta v / T``, not its instantaneous value (:func:`hns_average_specific_force`,
+called by sim.flight after :func:`hns_measure` from the previous sample's quantities that
+:func:`hns_keep` stored). The average's transfer ``(1 - e^{-sT}) / (sT)`` has nulls at 1/T, 2/T ...
+(100, 200 Hz): the bending mode near 100 Hz no longer aliases to ~0 Hz in the load relief.
+Each term is averaged by a difference quotient of states at the two samples:
+
+* elastic, ``phi_h (eta'(t) - eta'(t - T)) / T``: exact but for the change of ``phi_h`` with the
+  fill over T (relative ~1e-5);
+* angular acceleration, ``((w(t) - w(t - T)) / T) x rho(t)``: exact but for the change of
+  ``rho`` over T (centre-of-mass motion ~mm/s, elastic displacement ~0.1-1 mm times a rigid
+  ``w'`` below 1 rad/s^2: < 1e-4 m/s^2, the lateral terms of two small quantities);
+* centripetal ``w x (w x rho)``: trapezoid of the two samples (error ~ w w' T^2 rho / 6, < 1e-6 m/s^2);
+* rigid ``C_BI (a_I - g_I)``: the trapezoid ``(C_BI(t) (dv - g(t)) + C_BI(t - T) (dv - g(t - T))) / 2``
+  with ``dv = (v_I(t) - v_I(t - T)) / T``, the exact mean of ``a_I``. Only the rotation of the
+  body within T is approximated (second order: ~ |a| (w T)^2 / 12 < 1e-5 m/s^2 for w < 0.1 rad/s;
+  a first-order rule, C_BI(t) alone, would err by |a| w T / 2 ~ 1e-2 m/s^2), and ``g`` is linear
+  over 10 ms to ~1e-9 relative.
+
+Biases and noise are added per sample as before. The first sample (none before it) is the
+instantaneous value. The attitude and rate outputs stay instantaneous: a delta-theta gyro would
+be the same kind of change (not made; the rate channel's bending is handled by the filter).
 """
 import math
 
@@ -100,3 +124,73 @@ def hns_measure(t, x, dx, aux, p, tab, noise, meas, work):
     meas[M_F + 1] = sy + ey + fy + av_el + p[P_BIAS_ACC + 1] + s_acc * noise[13]
     meas[M_F + 2] = sz + ez + fz + aw_el + p[P_BIAS_ACC + 2] + s_acc * noise[14]
     meas[M_T] = t
+
+
+#: entries of the previous-sample record before the state copy: t, g_I (3), C_BI (9)
+HNS_KEEP_HEAD = 13
+
+
+@njit(cache=True)
+def hns_keep(t, x, aux, prev):
+    """Store what :func:`hns_average_specific_force` needs of this sample in ``prev``
+    (``HNS_KEEP_HEAD + x.size`` entries): ``t``, ``g_I``, ``C_BI`` and the state."""
+    prev[0] = t
+    for k in range(3):
+        prev[1 + k] = aux[A_G_I + k]
+    for k in range(9):
+        prev[4 + k] = aux[A_C_BI + k]
+    for k in range(x.size):
+        prev[HNS_KEEP_HEAD + k] = x[k]
+
+
+@njit(cache=True)
+def hns_average_specific_force(t, x, aux, p, tab, prev, noise, meas):
+    """Replace ``meas[M_F:M_F + 3]`` by the average specific force since the previous sample
+    ``prev`` (:func:`hns_keep`), i.e. the IMU's delta-v over the interval divided by it (module
+    docstring: what is exact, what is approximated). Bias and noise (``noise[12:15]``) as in
+    :func:`hns_measure`. Nothing is changed when ``prev`` is not earlier than ``t``."""
+    dt = t - prev[0]
+    if not dt > 0.0:
+        return
+    xo = HNS_KEEP_HEAD
+    n_f = int(p[P_N_MODES])
+    av_el = aw_el = 0.0
+    v_el = w_el = 0.0
+    if p[P_PICKUP] != 0.0 and p[P_MODES] != 0.0 and n_f > 0:
+        modal = tab.modal
+        jf, wf = grid_index(aux[A_FILL], p[P_FILL_GRID], p[P_FILL_GRID + 1], modal.shape[0])
+        e0 = X_ETA
+        r0 = X_ETA + 2 * n_f
+        for m in range(2 * n_f):
+            c = m * N_MQ
+            ph = modal[jf, c + MQ_PHI_H] + wf * (modal[jf + 1, c + MQ_PHI_H] - modal[jf, c + MQ_PHI_H])
+            d_rate = (x[r0 + m] - prev[xo + r0 + m]) / dt
+            if m < n_f:
+                w_el += ph * x[e0 + m]
+                aw_el += ph * d_rate
+            else:
+                v_el += ph * x[e0 + m]
+                av_el += ph * d_rate
+    # rigid: trapezoid of C_BI (mean a_I - g_I) over the two samples
+    ax = (x[X_V] - prev[xo + X_V]) / dt
+    ay = (x[X_V + 1] - prev[xo + X_V + 1]) / dt
+    az = (x[X_V + 2] - prev[xo + X_V + 2]) / dt
+    s1x, s1y, s1z = mat_vec(aux, A_C_BI, ax - aux[A_G_I], ay - aux[A_G_I + 1], az - aux[A_G_I + 2])
+    s0x, s0y, s0z = mat_vec(prev, 4, ax - prev[1], ay - prev[2], az - prev[3])
+    # lever arm at this sample
+    rho_x = p[P_X_HNS] - aux[A_X_CG]
+    rho_y = -p[P_CG_Y] + v_el
+    rho_z = -p[P_CG_Z] + w_el
+    w1x, w1y, w1z = x[X_W], x[X_W + 1], x[X_W + 2]
+    w0x, w0y, w0z = prev[xo + X_W], prev[xo + X_W + 1], prev[xo + X_W + 2]
+    ex, ey, ez = cross((w1x - w0x) / dt, (w1y - w0y) / dt, (w1z - w0z) / dt, rho_x, rho_y, rho_z)
+    c1x, c1y, c1z = cross(w1x, w1y, w1z, rho_x, rho_y, rho_z)
+    f1x, f1y, f1z = cross(w1x, w1y, w1z, c1x, c1y, c1z)
+    c0x, c0y, c0z = cross(w0x, w0y, w0z, rho_x, rho_y, rho_z)
+    f0x, f0y, f0z = cross(w0x, w0y, w0z, c0x, c0y, c0z)
+    s_acc = p[P_NOISE + 4]
+    meas[M_F] = 0.5 * (s1x + s0x + f1x + f0x) + ex + p[P_BIAS_ACC] + s_acc * noise[12]
+    meas[M_F + 1] = (0.5 * (s1y + s0y + f1y + f0y) + ey + av_el + p[P_BIAS_ACC + 1]
+                     + s_acc * noise[13])
+    meas[M_F + 2] = (0.5 * (s1z + s0z + f1z + f0z) + ez + aw_el + p[P_BIAS_ACC + 2]
+                     + s_acc * noise[14])

@@ -4,7 +4,9 @@ Time is counted in integration steps ``i`` of length ``h`` (t = i h). Per step, 
 
 1. sensor sampling: when ``(i + d_s) % E == 0`` (E = steps per flight-software period, d_s the
    sensor-to-computer delay in steps) the navigation unit samples the state (sim.rhs evaluated
-   at (t, x) gives the derivatives it needs) and the sample joins the sensor delay line;
+   at (t, x) gives the derivatives it needs) and the sample joins the sensor delay line; its
+   specific force is the average since the previous sample (an IMU's delta-v over the period,
+   models.sensors.hns_average_specific_force; the first sample's is instantaneous);
 2. flight-software tick: when ``i % E == 0`` the flight software takes the oldest sample (taken
    d_s steps earlier; before t = 0 the initial state stands in) and computes new commands,
    which join the actuator delay line, to be applied at step ``i + d_a``;
@@ -32,7 +34,7 @@ from numba import njit
 from models.bending import modal_workspace
 from models.fcs.fsw import fsw_tick
 from models.fcs.layout import N_FO, O_ERR, O_PHASE, PHASE_ASCENT, PHASE_COAST, S_T_MECO
-from models.sensors import hns_measure
+from models.sensors import HNS_KEEP_HEAD, hns_average_specific_force, hns_keep, hns_measure
 from sim.integrator import RHS_ONLY, STEP, STEP_FROM_K1, TERMS_CACHE_SIZE, rk4_stages
 from sim.layout import A_H, N_MEAS, N_U, P_N_MODES, U_DELTA, U_RELEASE, X_ETA, Z_HELD
 
@@ -111,6 +113,8 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
     a_head = 0
     a_count = 0
     n_samples = 0
+    prev = np.zeros(HNS_KEEP_HEAD + n)    # the previous sample's quantities (delta-v average)
+    have_prev = False
     rows = 0
     status = STATUS_TIME
     inv_sqrt_h = 1.0 / math.sqrt(h)
@@ -139,7 +143,11 @@ def fly(x0, z0, u0, p, tab, fs, fp, ftab, turb_noise, sens_noise, inject, h, n_s
             for _ in range(pre + (1 if take else 0)):
                 slot = (s_head + s_count) % cap_s
                 hns_measure(t, x, k1, aux, p, tab, sens_noise[srow], sbuf[slot], work)
+                if have_prev:
+                    hns_average_specific_force(t, x, aux, p, tab, prev, sens_noise[srow], sbuf[slot])
                 s_count += 1
+            hns_keep(t, x, aux, prev)
+            have_prev = True
         # 2. flight-software tick
         if i % every == 0:
             fsw_tick(t, sbuf[s_head], fs, fp, ftab, u_new, fo, work)

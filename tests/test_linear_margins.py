@@ -9,7 +9,8 @@ import pytest
 
 from models.linear import filters as flt
 from models.linear.closed_loop import linear_loop
-from models.linear.loop import Loop, closed_loop_poles, discretise, discretise_expm, loop_plant
+from models.linear.loop import (Loop, averaged_output_expm, closed_loop_poles, discretise, discretise_expm,
+                                loop_plant)
 from models.linear.margins import DISPERSED, NOMINAL, Margins, alias, loop_margins, rigid_margins
 from models.linear.plant import modal_model, plane_data
 from models.linear.points import fly, max_qbar_point
@@ -114,6 +115,32 @@ def test_discretisation_by_eigenvectors_equals_matrix_exponentials(flight):
         ss = P.state_space()
         assert np.allclose(np.asarray(ss.frequency_response(w).frdata)[:, 0, :], P.frequency_response(w),
                            rtol=1e-7, atol=1e-10)
+
+
+def test_averaged_specific_force_channel_equals_augmented_integral(flight):
+    """The f_n channel averaged over the period (the unit's delta-v / T) by eigenvectors equals
+    the plant augmented with the output's integral by block exponentials; its response has the
+    averaging's null at the sampling frequency's alias (a sinusoid at 1/T is not seen at 0 Hz)."""
+    d = plane_data(max_qbar_point(flight), flight.vehicle, "pitch")
+    sys = loop_plant(modal_model(d))
+    for delay in (0.01, 0.013, 0.004):
+        P = discretise(sys, T, delay)
+        Ca, D1, D2 = averaged_output_expm(sys, T, delay)
+        sc = np.abs(Ca).max()
+        assert np.allclose(P.C[3:], Ca, rtol=1e-7, atol=1e-9 * sc)
+        assert P.D[3, 0] == pytest.approx(D1[0, 0], rel=1e-7, abs=1e-9 * abs(D1[0, 0]) + 1e-12)
+        assert P.D2[3, 0] == pytest.approx(D2[0, 0], rel=1e-7, abs=1e-9 * abs(D1[0, 0]) + 1e-12)
+        # the other rows are sampled, unchanged
+        assert np.allclose(P.C[:3], np.asarray(sys.C)[:3])
+        w = np.logspace(-1, 2.49, 60)
+        ss = P.state_space()
+        assert np.allclose(np.asarray(ss.frequency_response(w).frdata)[:, 0, :], P.frequency_response(w),
+                           rtol=1e-7, atol=1e-10)
+        # the mode-by-mode shares add up to the whole response
+        inst = discretise(sys, T, delay, averaged=())
+        assert np.allclose(inst.C, np.asarray(sys.C))
+    # at DC the average equals the sample
+    assert np.allclose(P.frequency_response([1e-4])[3], inst.frequency_response([1e-4])[3], rtol=1e-4)
 
 
 def test_fast_loop_evaluations_equal_python_control(max_q_loop):

@@ -18,7 +18,20 @@ K_z T z/(z-1), K_lr G(z) (K_theta + K_i T z/(z-1))]``, ``G(z) = a z / (z - b)`` 
 software's accelerometer low-pass. The specific force has a direct feedthrough
 from the actuator input (the nozzle's inertial reaction): the unit samples it just before the
 command of the previous tick reaches the actuator (models.sensors, sim.flight), so the sample
-``k`` sees the input ``u_{k-N-1}``: ``y_k = C x_k + D u_{k-N-1}``. The closed loop is stable when ``1 + L`` has no zeros outside the unit circle,
+``k`` sees the input ``u_{k-N-1}``: ``y_k = C x_k + D u_{k-N-1}``.
+
+The unit's specific force is not sampled but averaged over the period (an IMU's delta-v / T,
+models.sensors): the loop plant's ``f_n`` channel is ``(I(t_k) - I(t_k - T)) / T`` of the
+integral ``I`` of the continuous output ``c x + d u``. Over the period the input is
+``u_{k-N-2}`` for the fractional delay ``tf`` and ``u_{k-N-1}`` after it, so exactly
+``y_k = C_a x_k + D u_{k-N-1} + D2 u_{k-N-2}`` with, mode by mode (eigenvalue ``lam``, ``c``, ``b``
+the modal output and input), ``C_a = c (1 - e^{-lam T}) / (lam T)`` (the average expressed from
+the end state), ``D = sum c [J(T - tf) / T - avg I(T - tf)] b + d (T - tf) / T``, ``D2 = sum c
+[(J(tf) + I(T - tf) I(tf)) / T - avg e^{lam (T - tf)} I(tf)] b + d tf / T`` with
+``I(t) = (e^{lam t} - 1) / lam`` and ``J(t) = (e^{lam t} - 1 - lam t) / lam^2``
+(:func:`discretise`; :func:`averaged_output_expm` is the same by the augmented state ``[x, I]``
+and a block exponential, a check). Its frequency response carries ``(1 - e^{-sT}) / (sT)``: nulls at
+1/T, 2/T, where a mode would otherwise alias to ~0 Hz. The closed loop is stable when ``1 + L`` has no zeros outside the unit circle,
 checked on the closed-loop state matrix (:func:`closed_loop_poles`).
 """
 from __future__ import annotations
@@ -46,8 +59,9 @@ def full_gains(gains) -> tuple:
 class DiscretePlant:
     """ZOH discretisation with input delay of the loop plant (command -> measured outputs).
 
-    ``x_{k+1} = Phi x_k + G0 u_{k-N} + G1 u_{k-N-1}``, ``y_k = C x_k + D u_{k-N-1}``; ``N`` whole
-    periods of delay and ``G1`` the fractional part's contribution; ``D`` the direct feedthrough. ``lam``, ``V``, ``Vi`` diagonalise the continuous
+    ``x_{k+1} = Phi x_k + G0 u_{k-N} + G1 u_{k-N-1}``, ``y_k = C x_k + D u_{k-N-1} + D2 u_{k-N-2}``;
+    ``N`` whole periods of delay and ``G1`` the fractional part's contribution; ``D`` the direct
+    feedthrough, ``D2`` that of the previous input (outputs averaged over the period only). ``lam``, ``V``, ``Vi`` diagonalise the continuous
     ``A`` (for fast frequency responses).
     """
     Phi: np.ndarray
@@ -63,6 +77,9 @@ class DiscretePlant:
     g1_modal: np.ndarray
     c_modal: np.ndarray         # C V, (p, n)
     D: np.ndarray = None        # (p, 1) direct feedthrough (None: zero)
+    D2: np.ndarray = None       # (p, 1) feedthrough of u_{k-N-2} (averaged outputs; None: zero)
+    d_modal: np.ndarray = None  # (p, n) the modal parts of D (averaged outputs), for ``select``
+    d2_modal: np.ndarray = None # (p, n) those of D2
 
     def frequency_response(self, omega, select=None) -> np.ndarray:
         """``P(e^{j w T})`` at the angular frequencies ``omega`` (rad/s): array (p, n_w).
@@ -76,8 +93,15 @@ class DiscretePlant:
         inner = res * (self.g0_modal[:, :1] + self.g1_modal[:, :1] / zz[None, :])
         c = self.c_modal if select is None else self.c_modal * select[None, :]
         out = (c @ inner) * zz[None, :] ** (-self.N)
-        if self.D is not None and select is None:
-            out = out + self.D[:, :1] * zz[None, :] ** (-self.N - 1)
+        if select is None:
+            if self.D is not None:
+                out = out + self.D[:, :1] * zz[None, :] ** (-self.N - 1)
+            if self.D2 is not None:
+                out = out + self.D2[:, :1] * zz[None, :] ** (-self.N - 2)
+        elif self.d_modal is not None:      # the selected modes' share of the feedthroughs
+            d1 = self.d_modal[:, select].sum(axis=1, keepdims=True)
+            d2 = self.d2_modal[:, select].sum(axis=1, keepdims=True)
+            out = out + np.real(d1) * zz[None, :] ** (-self.N - 1) + np.real(d2) * zz[None, :] ** (-self.N - 2)
         return out
 
     def mode_mask(self, omega_mode, zeta_mode=0.05) -> np.ndarray:
@@ -91,7 +115,7 @@ class DiscretePlant:
     def state_space(self) -> control.StateSpace:
         """The discrete plant as a StateSpace (delay states appended), time step T."""
         n = self.Phi.shape[0]
-        nd = self.N + 1                           # u_{k-1} .. u_{k-N-1}
+        nd = self.N + 1 + int(self.D2 is not None)   # u_{k-1} .. u_{k-N-1} (.. u_{k-N-2})
         A = np.zeros((n + nd, n + nd))
         B = np.zeros((n + nd, 1))
         A[:n, :n] = self.Phi
@@ -107,6 +131,8 @@ class DiscretePlant:
         C = np.hstack([self.C, np.zeros((self.C.shape[0], nd))])
         if self.D is not None:
             C[:, n + self.N] += self.D[:, 0]           # d_{N+1} = u_{k-N-1}
+        if self.D2 is not None:
+            C[:, n + self.N + 1] += self.D2[:, 0]      # d_{N+2} = u_{k-N-2}
         return control.ss(A, B, C, np.zeros((self.C.shape[0], 1)), self.T)
 
 
@@ -135,8 +161,33 @@ def loop_plant(model: control.StateSpace) -> control.StateSpace:
     return sub
 
 
-def discretise(model: control.StateSpace, period_s: float, delay_s: float) -> DiscretePlant:
-    """ZOH discretisation at ``period_s`` with an input delay ``delay_s`` of a loop plant.
+#: rows of the loop plant (:func:`loop_plant`) the unit averages over the period: ``f_n``
+AVERAGED_ROWS = (3,)
+
+
+def _series_or(x, exact, series):
+    small = np.abs(x) < 1e-2
+    return np.where(small, series(np.where(small, x, 0.0)), exact(np.where(small, 1.0, x)))
+
+
+def _I(lam, t):
+    """``int_0^t e^{lam s} ds``."""
+    x = lam * t
+    return t * _series_or(x, lambda y: np.expm1(y) / y, lambda y: 1.0 + y / 2 + y * y / 6 + y ** 3 / 24)
+
+
+def _J(lam, t):
+    """``int_0^t int_0^r e^{lam s} ds dr``."""
+    x = lam * t
+    return t * t * _series_or(x, lambda y: (np.expm1(y) - y) / (y * y),
+                              lambda y: 0.5 + y / 6 + y * y / 24 + y ** 3 / 120)
+
+
+def discretise(model: control.StateSpace, period_s: float, delay_s: float,
+               averaged=AVERAGED_ROWS) -> DiscretePlant:
+    """ZOH discretisation at ``period_s`` with an input delay ``delay_s`` of a loop plant, the
+    outputs ``averaged`` (row indices; default the specific force) averaged over the period
+    (module docstring).
 
     Computed in the eigenbasis of the continuous ``A`` (the plant models are diagonalisable:
     distinct rigid, actuator and modal poles): ``e^{A t} = V e^{lam t} V^-1`` and
@@ -163,8 +214,33 @@ def discretise(model: control.StateSpace, period_s: float, delay_s: float) -> Di
     g1m = (np.exp(lam * (T - tf)) * integral(tf))[:, None] * bm if tf > 0.0 else np.zeros_like(bm)
     G0 = np.real(V @ g0m)
     G1 = np.real(V @ g1m)
+    c_modal = C @ V
+    rows = [r for r in averaged if r < C.shape[0]]
+    if not rows:
+        return DiscretePlant(Phi=Phi, G0=G0, G1=G1, C=C, N=N, T=T, lam=lam, V=V, Vi=Vi,
+                             g0_modal=g0m, g1_modal=g1m, c_modal=c_modal, D=D)
+    # averaged rows: C_a = c avg, and the feedthroughs of u_{k-N-1}, u_{k-N-2} (module docstring)
+    p = C.shape[0]
+    d_cont = np.asarray(model.D)[:, 0]
+    avg = _I(-lam, T) / T                       # (1 - e^{-lam T}) / (lam T)
+    b = bm[:, 0]
+    i0, i1 = _I(lam, T - tf), _I(lam, tf)
+    k1 = _J(lam, T - tf) / T - avg * i0
+    k2 = (_J(lam, tf) + i0 * i1) / T - avg * np.exp(lam * (T - tf)) * i1
+    D1, D2 = np.zeros((p, 1)), np.zeros((p, 1))
+    d_modal, d2_modal = np.zeros((p, lam.size), dtype=complex), np.zeros((p, lam.size), dtype=complex)
+    if D is not None:
+        D1[:, 0] = D[:, 0]
+    for r in rows:
+        d_modal[r] = c_modal[r] * k1 * b
+        d2_modal[r] = c_modal[r] * k2 * b
+        c_modal[r] = c_modal[r] * avg
+        D1[r, 0] = float(np.real(d_modal[r].sum())) + d_cont[r] * (T - tf) / T
+        D2[r, 0] = float(np.real(d2_modal[r].sum())) + d_cont[r] * tf / T
+    C = np.real(c_modal @ Vi)
     return DiscretePlant(Phi=Phi, G0=G0, G1=G1, C=C, N=N, T=T, lam=lam, V=V, Vi=Vi,
-                         g0_modal=g0m, g1_modal=g1m, c_modal=C @ V, D=D)
+                         g0_modal=g0m, g1_modal=g1m, c_modal=c_modal, D=D1, D2=D2,
+                         d_modal=d_modal, d2_modal=d2_modal)
 
 
 def discretise_expm(model: control.StateSpace, period_s: float, delay_s: float):
@@ -177,6 +253,26 @@ def discretise_expm(model: control.StateSpace, period_s: float, delay_s: float):
     E1, G0 = _phi_integrals(A, B, T - tf)
     G1 = E1 @ _phi_integrals(A, B, tf)[1] if tf > 0.0 else np.zeros_like(G0)
     return Phi, G0, G1, N
+
+
+def averaged_output_expm(model: control.StateSpace, period_s: float, delay_s: float,
+                         averaged=AVERAGED_ROWS):
+    """``(C_a, D, D2)`` of the ``averaged`` rows of :func:`discretise` by block matrix
+    exponentials of the plant augmented with the integral ``I`` of those outputs (a check):
+    ``[x; I]_k = Phi_a [x; 0]_{k-1} + G0_a u_{k-N-1} + G1_a u_{k-N-2}``, ``y_k = I_k / T``, then
+    ``x_{k-1}`` eliminated by ``x_{k-1} = Phi^-1 (x_k - G0 u_{k-N-1} - G1 u_{k-N-2})``."""
+    A, B = np.asarray(model.A), np.asarray(model.B)[:, :1]
+    C, Dc = np.asarray(model.C)[list(averaged)], np.asarray(model.D)[list(averaged), :1]
+    n, m = A.shape[0], len(averaged)
+    Aa = np.zeros((n + m, n + m))
+    Aa[:n, :n], Aa[n:, :n] = A, C
+    Ba = np.vstack([B, Dc])
+    Phi_a, G0_a, G1_a, _ = discretise_expm(control.ss(Aa, Ba, np.zeros((1, n + m)), 0.0), period_s, delay_s)
+    T = period_s
+    M, E0, E1 = Phi_a[n:, :n] / T, G0_a[n:] / T, G1_a[n:] / T
+    Phi, G0, G1, _ = discretise_expm(model, period_s, delay_s)
+    Ca = M @ np.linalg.inv(Phi)
+    return Ca, E0 - Ca @ G0, E1 - Ca @ G1
 
 
 #: the accelerometer channel's low-pass: this many first-order sections in cascade (one: models/fcs/fsw.py)
