@@ -25,7 +25,7 @@ control moment in each plane. Gains and filters are scheduled on the non-gravita
 V_ng (the integral of the measured specific force magnitude) and interpolated linearly.
 
 Load relief: ``f_a`` is the lateral specific force the navigation unit measures (``meas[M_F]``,
-body axes, at the unit's station, its bending pick-up included) along the plane's lateral axis
+body axes, at the unit's station, its bending pick-up included, averaged over the period: delta-v / T) along the plane's lateral axis
 ``n`` toward which a positive attitude error tilts the nose: pitch ``f_p = -f_z``, yaw ``f_y =
 +f_y``. A wind that raises the angle of attack raises ``f_a``; the relieved error ``e_lr`` enters
 the proportional and the integral paths, so in a steady wind the integrator drives ``e_lr`` (not

@@ -289,6 +289,11 @@ def linearise_specific_force(inputs, point, plane: str, n_modes: int | None = No
     feedthrough: the nozzle's inertial reaction) are taken through :func:`sim.rhs.rhs` (the
     specific force is the state derivative's), backlash at zero width, sensor noise zero.
 
+    This is the continuous (instantaneous) row; the average over the period that the unit outputs
+    (models.sensors.hns_average_specific_force) is formed from it in models.linear.loop.discretise,
+    checked there against the plant augmented with the integral (loop.averaged_output_expm) and
+    against the flight (tests/test_design_closed_loop.py measures the loop in the nonlinear flight).
+
     Returns
     -------
     c : ndarray (N,)

@@ -53,6 +53,9 @@ acceleration of the centre of mass plus the rigid lever-arm term and the elastic
 at the unit (the accelerometer is not turned by the section rotation there). Its rows are
 those of ``z''``, ``q'`` and ``eta''``: it has a direct feedthrough from the TVC command (the
 nozzle's inertial reaction through ``delta''``) and from the wind.
+This continuous ``f_n`` is the instantaneous value; the unit outputs its average over the
+flight-software period (delta-v / T), which models.linear.loop builds in the discretisation
+(``(I(t_k) - I(t_k - T)) / T`` of its integral ``I``), exactly.
 
 Two representations (Eqs. 24-33): :func:`modal_model` writes the modes in mass-normalised
 modal coordinates eta as first-order equations, state
