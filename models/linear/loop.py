@@ -78,8 +78,6 @@ class DiscretePlant:
     c_modal: np.ndarray         # C V, (p, n)
     D: np.ndarray = None        # (p, 1) direct feedthrough (None: zero)
     D2: np.ndarray = None       # (p, 1) feedthrough of u_{k-N-2} (averaged outputs; None: zero)
-    d_modal: np.ndarray = None  # (p, n) the modal parts of D (averaged outputs), for ``select``
-    d2_modal: np.ndarray = None # (p, n) those of D2
 
     def frequency_response(self, omega, select=None) -> np.ndarray:
         """``P(e^{j w T})`` at the angular frequencies ``omega`` (rad/s): array (p, n_w).
@@ -98,10 +96,8 @@ class DiscretePlant:
                 out = out + self.D[:, :1] * zz[None, :] ** (-self.N - 1)
             if self.D2 is not None:
                 out = out + self.D2[:, :1] * zz[None, :] ** (-self.N - 2)
-        elif self.d_modal is not None:      # the selected modes' share of the feedthroughs
-            d1 = self.d_modal[:, select].sum(axis=1, keepdims=True)
-            d2 = self.d2_modal[:, select].sum(axis=1, keepdims=True)
-            out = out + np.real(d1) * zz[None, :] ** (-self.N - 1) + np.real(d2) * zz[None, :] ** (-self.N - 2)
+        # (with ``select``: the modes' resonant terms only, as the continuous D is excluded;
+        # the averaged rows' feedthroughs, constants in z, belong to no mode's resonance)
         return out
 
     def mode_mask(self, omega_mode, zeta_mode=0.05) -> np.ndarray:
@@ -239,8 +235,7 @@ def discretise(model: control.StateSpace, period_s: float, delay_s: float,
         D2[r, 0] = float(np.real(d2_modal[r].sum())) + d_cont[r] * tf / T
     C = np.real(c_modal @ Vi)
     return DiscretePlant(Phi=Phi, G0=G0, G1=G1, C=C, N=N, T=T, lam=lam, V=V, Vi=Vi,
-                         g0_modal=g0m, g1_modal=g1m, c_modal=c_modal, D=D1, D2=D2,
-                         d_modal=d_modal, d2_modal=d2_modal)
+                         g0_modal=g0m, g1_modal=g1m, c_modal=c_modal, D=D1, D2=D2)
 
 
 def discretise_expm(model: control.StateSpace, period_s: float, delay_s: float):
