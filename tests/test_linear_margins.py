@@ -136,9 +136,17 @@ def test_averaged_specific_force_channel_equals_augmented_integral(flight):
         ss = P.state_space()
         assert np.allclose(np.asarray(ss.frequency_response(w).frdata)[:, 0, :], P.frequency_response(w),
                            rtol=1e-7, atol=1e-10)
-        # the mode-by-mode shares add up to the whole response
         inst = discretise(sys, T, delay, averaged=())
         assert np.allclose(inst.C, np.asarray(sys.C))
+        # a mode's resonant share is about the sampled one times |(1 - e^{-lam T}) / (lam T)|
+        w4 = d.omega_rad_s[3]
+        mask = P.mode_mask(w4)
+        lam = P.lam[mask][0]
+        ratio = abs((1.0 - np.exp(-lam * T)) / (lam * T))
+        wa = np.array([0.3, 1.0, 3.0]) * abs(w4 - 2 * np.pi / T)
+        got = np.abs(P.frequency_response(wa, select=mask)[3]) / np.abs(inst.frequency_response(wa, select=mask)[3])
+        assert np.allclose(got, ratio, rtol=0.2)        # (the conjugate pole adds its own phase)
+    assert abs(w4 / (2 * np.pi) * T - 1.0) < 0.1 and ratio < 0.1      # mode 4 near 1/T: attenuated
     # at DC the average equals the sample
     assert np.allclose(P.frequency_response([1e-4])[3], inst.frequency_response([1e-4])[3], rtol=1e-4)
 
