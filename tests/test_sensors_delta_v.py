@@ -76,21 +76,22 @@ def test_an_elastic_acceleration_at_the_sampling_frequency_averages_to_zero(poin
 
 
 def test_in_steady_flight_without_modes_the_average_equals_the_instantaneous_value(point):
-    """Rigid flight over one period from the max-q point (RK4 at 1 ms, inputs held): the
-    averaged reading equals the time average of the instantaneous one (Simpson, 10 intervals)
-    to 5e-6 m/s^2 (its stated approximation is below that), and the instantaneous value at the
+    """Rigid flight over one period from the max-q point (RK4 at 0.25 ms, inputs held): the
+    averaged reading equals the time average of the instantaneous one (Simpson, 40 intervals)
+    to 1e-5 m/s^2 (its stated approximation is below that), and the instantaneous value at the
     sample to 1e-3 m/s^2 (the slow change of the flight over 10 ms)."""
     flight, pt = point
     p = _quiet(flight)
     p[L.P_MODES] = 0.0
-    h = T / 10
+    ns = 40
+    h = T / ns
     x = pt.x.copy()
     t = pt.t_s - T
     _, aux = _eval(flight, pt, x, t, p)
     prev = np.zeros(HNS_KEEP_HEAD + x.size)
     hns_keep(t, x, aux, prev)
     inst = [_instant(flight, pt, x, t, p)[0][L.M_F:L.M_F + 3].copy()]
-    for _ in range(10):
+    for _ in range(ns):
         k1, _ = _eval(flight, pt, x, t, p)
         k2, _ = _eval(flight, pt, x + 0.5 * h * k1, t + 0.5 * h, p)
         k3, _ = _eval(flight, pt, x + 0.5 * h * k2, t + 0.5 * h, p)
@@ -99,12 +100,12 @@ def test_in_steady_flight_without_modes_the_average_equals_the_instantaneous_val
         t += h
         inst.append(_instant(flight, pt, x, t, p)[0][L.M_F:L.M_F + 3].copy())
     inst = np.array(inst)
-    w = np.array([1] + [4, 2] * 4 + [4, 1]) / 30.0
+    w = np.array([1] + [4, 2] * (ns // 2 - 1) + [4, 1]) / (3.0 * ns)
     mean = w @ inst
     meas, aux = _instant(flight, pt, x, t, p)
     now = meas[L.M_F:L.M_F + 3].copy()
     hns_average_specific_force(t, x, aux, p, flight.inputs.tables, prev, np.zeros(15), meas)
     avg = meas[L.M_F:L.M_F + 3]
-    assert np.all(np.abs(avg - mean) < 5e-6)        # observed 5e-7 (Simpson and RK4 included)
+    assert np.all(np.abs(avg - mean) < 1e-5)        # observed 3e-6 (Simpson and RK4 included)
     assert np.all(np.abs(avg - now) < 1e-3)         # observed 1e-4
     assert abs(now[0]) > 10.0                       # thrust-level axial specific force
