@@ -74,6 +74,42 @@ def _evaluate(inputs, point, p, x, u):
     return dx
 
 
+def _scales(point, n):
+    """Perturbation scale of each planar state ``[theta, q, z', z, delta, delta', eta, eta']``."""
+    scales = np.ones(6 + 2 * n)
+    scales[2:4] = max(point.speed_m_s, 1.0)
+    scales[6:6 + n] = 1e-3
+    scales[6 + n:] = 1e-1
+    return scales
+
+
+def _perturbed(x0, k, dk, n_i, axis, act, modes, e0, r0):
+    """A copy of the full state ``x0`` with planar state ``k`` moved by ``dk`` (attitude by a
+    rotation about the plane's body axis, translations along the plane's normal ``n_i``)."""
+    n = len(modes)
+    x = x0.copy()
+    if k == 0:
+        e = np.zeros(4)
+        e[0] = math.cos(0.5 * dk)
+        e[1 + axis] = math.sin(0.5 * dk)
+        x[L.X_Q:L.X_Q + 4] = _quat_mul(x0[L.X_Q:L.X_Q + 4], e)
+    elif k == 1:
+        x[L.X_W + axis] += dk
+    elif k == 2:
+        x[L.X_V:L.X_V + 3] += dk * n_i
+    elif k == 3:
+        x[L.X_R:L.X_R + 3] += dk * n_i
+    elif k == 4:
+        x[act] += dk
+    elif k == 5:
+        x[act + 1] += dk
+    elif k < 6 + n:
+        x[e0 + modes[k - 6]] += dk
+    else:
+        x[r0 + modes[k - 6 - n]] += dk
+    return x
+
+
 def linearise(inputs, point, plane: str, n_modes: int | None = None, rel_step: float = 1e-6):
     """The plane's ``(A, B)`` from central differences of ``sim.rhs.rhs`` at ``point``.
 
@@ -114,29 +150,6 @@ def linearise(inputs, point, plane: str, n_modes: int | None = None, rel_step: f
     q0c = q0 * np.array([1.0, -1.0, -1.0, -1.0])
     N = 6 + 2 * n
 
-    def perturbed(k, h):
-        x = x0.copy()
-        if k == 0:
-            e = np.zeros(4)
-            e[0] = math.cos(0.5 * h)
-            e[1 + axis] = math.sin(0.5 * h)
-            x[L.X_Q:L.X_Q + 4] = _quat_mul(q0, e)
-        elif k == 1:
-            x[L.X_W + axis] += h
-        elif k == 2:
-            x[L.X_V:L.X_V + 3] += h * n_i
-        elif k == 3:
-            x[L.X_R:L.X_R + 3] += h * n_i
-        elif k == 4:
-            x[act] += h
-        elif k == 5:
-            x[act + 1] += h
-        elif k < 6 + n:
-            x[e0 + modes[k - 6]] += h
-        else:
-            x[r0 + modes[k - 6 - n]] += h
-        return x
-
     def project(dx, x):
         out = np.zeros(N)
         dq = dx[L.X_Q:L.X_Q + 4]
@@ -153,14 +166,12 @@ def linearise(inputs, point, plane: str, n_modes: int | None = None, rel_step: f
         out[6 + n:] = dx[r0 + modes]
         return out
 
-    scales = np.ones(N)
-    scales[2:4] = max(point.speed_m_s, 1.0)
-    scales[6:6 + n] = 1e-3
-    scales[6 + n:] = 1e-1
+    scales = _scales(point, n)
     A = np.zeros((N, N))
     for k in range(N):
         h = rel_step * scales[k]
-        xp, xm = perturbed(k, h), perturbed(k, -h)
+        xp = _perturbed(x0, k, h, n_i, axis, act, modes, e0, r0)
+        xm = _perturbed(x0, k, -h, n_i, axis, act, modes, e0, r0)
         fp = project(_evaluate(inputs, zpoint, p, xp, u0), xp)
         fm = project(_evaluate(inputs, zpoint, p, xm, u0), xm)
         A[:, k] = (fp - fm) / (2.0 * h)
@@ -243,36 +254,13 @@ def linearise_outputs(inputs, point, plane: str, n_modes: int | None = None, rel
         v = meas[L.M_V:L.M_V + 3] - np.cross(omega_e, meas[L.M_R:L.M_R + 3])
         return np.array([e, meas[L.M_W + axis], n_i @ v])
 
-    scales = np.ones(N)
-    scales[2:4] = max(point.speed_m_s, 1.0)
-    scales[6:6 + n] = 1e-3
-    scales[6 + n:] = 1e-1
-    q0 = x0[L.X_Q:L.X_Q + 4]
+    scales = _scales(point, n)
     Cn = np.zeros((3, N))
     for k in range(N):
         h = rel_step * scales[k]
         cols = []
         for sgn in (1.0, -1.0):
-            x = x0.copy()
-            if k == 0:
-                e = np.zeros(4)
-                e[0] = math.cos(0.5 * sgn * h)
-                e[1 + axis] = math.sin(0.5 * sgn * h)
-                x[L.X_Q:L.X_Q + 4] = _quat_mul(q0, e)
-            elif k == 1:
-                x[L.X_W + axis] += sgn * h
-            elif k == 2:
-                x[L.X_V:L.X_V + 3] += sgn * h * n_i
-            elif k == 3:
-                x[L.X_R:L.X_R + 3] += sgn * h * n_i
-            elif k == 4:
-                x[act] += sgn * h
-            elif k == 5:
-                x[act + 1] += sgn * h
-            elif k < 6 + n:
-                x[e0 + modes[k - 6]] += sgn * h
-            else:
-                x[r0 + modes[k - 6 - n]] += sgn * h
+            x = _perturbed(x0, k, sgn * h, n_i, axis, act, modes, e0, r0)
             cols.append(outputs(x))
         Cn[:, k] = (cols[0] - cols[1]) / (2.0 * h)
     return Cn
@@ -323,36 +311,13 @@ def linearise_specific_force(inputs, point, plane: str, n_modes: int | None = No
         hns_measure(point.t_s, x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
         return -meas[L.M_F + 2] if plane == "pitch" else meas[L.M_F + 1]
 
-    scales = np.ones(N)
-    scales[2:4] = max(point.speed_m_s, 1.0)
-    scales[6:6 + n] = 1e-3
-    scales[6 + n:] = 1e-1
-    q0 = x0[L.X_Q:L.X_Q + 4]
+    scales = _scales(point, n)
     c = np.zeros(N)
     for k in range(N):
         h = rel_step * scales[k]
         vals = []
         for sgn in (1.0, -1.0):
-            x = x0.copy()
-            if k == 0:
-                e = np.zeros(4)
-                e[0] = math.cos(0.5 * sgn * h)
-                e[1 + axis] = math.sin(0.5 * sgn * h)
-                x[L.X_Q:L.X_Q + 4] = _quat_mul(q0, e)
-            elif k == 1:
-                x[L.X_W + axis] += sgn * h
-            elif k == 2:
-                x[L.X_V:L.X_V + 3] += sgn * h * n_i
-            elif k == 3:
-                x[L.X_R:L.X_R + 3] += sgn * h * n_i
-            elif k == 4:
-                x[act] += sgn * h
-            elif k == 5:
-                x[act + 1] += sgn * h
-            elif k < 6 + n:
-                x[e0 + modes[k - 6]] += sgn * h
-            else:
-                x[r0 + modes[k - 6 - n]] += sgn * h
+            x = _perturbed(x0, k, sgn * h, n_i, axis, act, modes, e0, r0)
             vals.append(f_n(x, point.u))
         c[k] = (vals[0] - vals[1]) / (2.0 * h)
     ui = L.U_DELTA + (0 if plane == "pitch" else 1)
