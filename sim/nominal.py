@@ -34,11 +34,18 @@ def fly_nominal(vehicle_path=DEFAULT_VEHICLE, mission_path=DEFAULT_MISSION, seed
     return vehicle, mission, inputs, result, time.perf_counter() - start
 
 
+def _kernel_compiled() -> bool:
+    """Whether this process compiled the flight kernel (its on-disk cache was cold or stale)."""
+    from sim.flight import fly
+    return sum(fly.stats.cache_misses.values()) > 0
+
+
 def main(args) -> int:
     vehicle, mission, inputs, result, wall = fly_nominal(args.vehicle, args.mission, args.seed)
     cols = time_series(result, vehicle, mission)
     summ = summary(result, cols, vehicle, mission)
     summ["wall_time_s"] = wall
+    summ["numba_compiled"] = _kernel_compiled()
     summ["seed"] = args.seed
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -59,7 +66,9 @@ def main(args) -> int:
 
 def format_summary(s: dict) -> str:
     lines = [f"nominal flight: {s['status']}, {s['t_end_s']:.2f} s flown in {s['wall_time_s']:.3f} s "
-             f"wall ({s['t_end_s'] / s['wall_time_s']:.0f} x real time)"]
+             f"wall ({s['t_end_s'] / s['wall_time_s']:.0f} x real time"
+             + (", numba compilation included: the next run loads the cache)" if s.get("numba_compiled")
+                else ")")]
     rows = [("max dynamic pressure", f"{s['max_qbar_Pa'] / 1e3:.2f} kPa at {s['t_max_qbar_s']:.1f} s (Mach {s['mach_at_max_qbar']:.2f})"),
             ("max q alpha", f"{s['max_q_alpha_Pa_deg'] / 1e3:.2f} kPa deg at {s['t_max_q_alpha_s']:.1f} s"),
             ("max attitude error (ascent)", f"{s['max_attitude_error_deg']:.3f} deg")]
