@@ -220,17 +220,24 @@ def pole_errors(analytic, numerical):
     return ref, mat, err
 
 
-def linearise_outputs(inputs, point, plane: str, n_modes: int | None = None, rel_step: float = 1e-3):
-    """The measured outputs' rows ``[e, q_m, z'_m]`` by central differences of the simulator's
-    navigation unit (:func:`models.sensors.hns_measure`, Eqs. 12-19) and of the flight
-    software's definitions (attitude error relative to the point's attitude, body rate, drift
-    rate ``n . (v_S - omega_E x r_S)`` of the measured position and velocity).
-
-    Same state order as :func:`linearise`; returns the (3, N) matrix. Sensor noise is zero.
-    """
+def _measure(inputs, p, t_s, x, z, u):
+    """The navigation unit's measurement record (sim.layout ``M_*``) at ``(t_s, x)``, sensor noise
+    zero: :func:`models.sensors.hns_measure` on :func:`sim.rhs.rhs` evaluated there."""
     from models.sensors import hns_measure
     from sim.rhs import rhs
 
+    dx = np.zeros_like(x)
+    aux = np.zeros(L.n_aux(int(p[L.P_N_MODES])))
+    rhs(t_s, x, z, p, inputs.tables, u, np.zeros(3), dx, aux)
+    meas = np.zeros(L.N_MEAS)
+    hns_measure(t_s, x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
+    return meas
+
+
+def _output_rows(inputs, point, plane, n_modes, rel_step, read, along_u=False):
+    """Central differences of ``read(meas, axis, n_i)`` (a sequence) along the planar states of
+    :func:`linearise` and, with ``along_u``, along the plane's actuator command; backlash at zero
+    width, the nozzle consistent with the rod. Returns ``(rows (m, N), along_u (m,) or None)``."""
     p = inputs.p.copy()
     p[L.P_BACKLASH:L.P_BACKLASH + 2] = 0.0
     n_i, axis, act, modes, n_f = _frame(point, p, plane)
@@ -240,30 +247,49 @@ def linearise_outputs(inputs, point, plane: str, n_modes: int | None = None, rel
     x0 = point.x.copy()
     z = point.z.copy()
     z[L.Z_NOZZLE:L.Z_NOZZLE + 2] = x0[L.X_ACT], x0[L.X_ACT + 2]
-    omega_e = np.array([0.0, 0.0, p[L.P_OMEGA_E]])
-    q_ref = x0[L.X_Q:L.X_Q + 4] * np.array([1.0, -1.0, -1.0, -1.0])
-    N = 6 + 2 * n
 
-    def outputs(x):
-        dx = np.zeros_like(x)
-        aux = np.zeros(L.n_aux(n_f))
-        rhs(point.t_s, x, z, p, inputs.tables, point.u, np.zeros(3), dx, aux)
-        meas = np.zeros(L.N_MEAS)
-        hns_measure(point.t_s, x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
-        e = 2.0 * _quat_mul(q_ref, meas[L.M_Q:L.M_Q + 4])[1 + axis]
-        v = meas[L.M_V:L.M_V + 3] - np.cross(omega_e, meas[L.M_R:L.M_R + 3])
-        return np.array([e, meas[L.M_W + axis], n_i @ v])
+    def out(x, u):
+        return np.asarray(read(_measure(inputs, p, point.t_s, x, z, u), axis, n_i), dtype=float)
 
     scales = _scales(point, n)
-    Cn = np.zeros((3, N))
-    for k in range(N):
+    rows = []
+    for k in range(6 + 2 * n):
         h = rel_step * scales[k]
-        cols = []
-        for sgn in (1.0, -1.0):
-            x = _perturbed(x0, k, sgn * h, n_i, axis, act, modes, e0, r0)
-            cols.append(outputs(x))
-        Cn[:, k] = (cols[0] - cols[1]) / (2.0 * h)
-    return Cn
+        plus = out(_perturbed(x0, k, h, n_i, axis, act, modes, e0, r0), point.u)
+        minus = out(_perturbed(x0, k, -h, n_i, axis, act, modes, e0, r0), point.u)
+        rows.append((plus - minus) / (2.0 * h))
+    if not along_u:
+        return np.column_stack(rows), None
+    ui = L.U_DELTA + (0 if plane == "pitch" else 1)
+    up, um = point.u.copy(), point.u.copy()
+    up[ui] += rel_step
+    um[ui] -= rel_step
+    return np.column_stack(rows), (out(x0, up) - out(x0, um)) / (2.0 * rel_step)
+
+
+def _lateral_specific_force(meas, plane):
+    """``f_n``: the measured specific force along the plane's lateral axis, the flight software's
+    sense (models/fcs/fsw.py): ``-f_z`` in pitch, ``+f_y`` in yaw."""
+    return -meas[L.M_F + 2] if plane == "pitch" else meas[L.M_F + 1]
+
+
+def linearise_outputs(inputs, point, plane: str, n_modes: int | None = None, rel_step: float = 1e-3):
+    """The measured outputs' rows ``[e, q_m, z'_m]`` by central differences of the simulator's
+    navigation unit (:func:`models.sensors.hns_measure`, Eqs. 12-19) and of the flight
+    software's definitions (attitude error relative to the point's attitude, body rate, drift
+    rate ``n . (v_S - omega_E x r_S)`` of the measured position and velocity).
+
+    Same state order as :func:`linearise`; returns the (3, N) matrix. Sensor noise is zero.
+    """
+    omega_e = np.array([0.0, 0.0, inputs.p[L.P_OMEGA_E]])
+    q_ref = point.x[L.X_Q:L.X_Q + 4] * np.array([1.0, -1.0, -1.0, -1.0])
+
+    def read(meas, axis, n_i):
+        e = 2.0 * _quat_mul(q_ref, meas[L.M_Q:L.M_Q + 4])[1 + axis]
+        v = meas[L.M_V:L.M_V + 3] - np.cross(omega_e, meas[L.M_R:L.M_R + 3])
+        return [e, meas[L.M_W + axis], n_i @ v]
+
+    return _output_rows(inputs, point, plane, n_modes, rel_step, read)[0]
 
 
 def linearise_specific_force(inputs, point, plane: str, n_modes: int | None = None,
@@ -289,57 +315,16 @@ def linearise_specific_force(inputs, point, plane: str, n_modes: int | None = No
     d : float
         Along the actuator command ``u[U_DELTA + plane]``, m/s^2 per rad.
     """
-    from models.sensors import hns_measure
-    from sim.rhs import rhs
-
-    p = inputs.p.copy()
-    p[L.P_BACKLASH:L.P_BACKLASH + 2] = 0.0
-    n_i, axis, act, modes, n_f = _frame(point, p, plane)
-    n = n_f if n_modes is None else n_modes
-    modes = modes[:n]
-    e0, r0 = L.X_ETA, L.X_ETA + 2 * n_f
-    x0 = point.x.copy()
-    z = point.z.copy()
-    z[L.Z_NOZZLE:L.Z_NOZZLE + 2] = x0[L.X_ACT], x0[L.X_ACT + 2]
-    N = 6 + 2 * n
-
-    def f_n(x, u):
-        dx = np.zeros_like(x)
-        aux = np.zeros(L.n_aux(n_f))
-        rhs(point.t_s, x, z, p, inputs.tables, u, np.zeros(3), dx, aux)
-        meas = np.zeros(L.N_MEAS)
-        hns_measure(point.t_s, x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
-        return -meas[L.M_F + 2] if plane == "pitch" else meas[L.M_F + 1]
-
-    scales = _scales(point, n)
-    c = np.zeros(N)
-    for k in range(N):
-        h = rel_step * scales[k]
-        vals = []
-        for sgn in (1.0, -1.0):
-            x = _perturbed(x0, k, sgn * h, n_i, axis, act, modes, e0, r0)
-            vals.append(f_n(x, point.u))
-        c[k] = (vals[0] - vals[1]) / (2.0 * h)
-    ui = L.U_DELTA + (0 if plane == "pitch" else 1)
-    up, um = point.u.copy(), point.u.copy()
-    up[ui] += rel_step
-    um[ui] -= rel_step
-    d = (f_n(x0, up) - f_n(x0, um)) / (2.0 * rel_step)
-    return c, float(d)
+    rows, d = _output_rows(inputs, point, plane, n_modes, rel_step,
+                           lambda meas, axis, n_i: [_lateral_specific_force(meas, plane)],
+                           along_u=True)
+    return rows[0], float(d[0])
 
 
 def nominal_specific_force(inputs, point) -> tuple:
     """The lateral specific force ``(f_n pitch, f_n yaw)`` the unit measures at the point (m/s^2,
     the flight software's sense, sensor noise and biases zero): the load relief's reference."""
-    from models.sensors import hns_measure
-    from sim.rhs import rhs
-
     p = inputs.p.copy()
-    n_f = int(p[L.P_N_MODES])
     p[L.P_BIAS_ACC:L.P_BIAS_ACC + 3] = 0.0
-    dx = np.zeros_like(point.x)
-    aux = np.zeros(L.n_aux(n_f))
-    rhs(point.t_s, point.x, point.z, p, inputs.tables, point.u, np.zeros(3), dx, aux)
-    meas = np.zeros(L.N_MEAS)
-    hns_measure(point.t_s, point.x, dx, aux, p, inputs.tables, np.zeros(15), meas, np.zeros(8))
-    return float(-meas[L.M_F + 2]), float(meas[L.M_F + 1])
+    meas = _measure(inputs, p, point.t_s, point.x, point.z, point.u)
+    return float(_lateral_specific_force(meas, "pitch")), float(_lateral_specific_force(meas, "yaw"))
