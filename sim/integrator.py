@@ -40,11 +40,6 @@ _SLOT_STEP = 0        # the first stage of a step (written by the step before)
 _SLOT_STAGE2 = 25     # the second stage (written by an RHS_ONLY evaluation)
 
 
-def terms_cache():
-    """A fresh (empty) terms cache for :func:`rk4_stages`."""
-    return np.full(TERMS_CACHE_SIZE, np.nan)
-
-
 @njit(cache=True, inline="always")
 def _cached_terms(tc, o):
     return (tc[o + 0], tc[o + 1], tc[o + 2], tc[o + 3], tc[o + 4], tc[o + 5], tc[o + 6], tc[o + 7], tc[o + 8], tc[o + 9], tc[o + 10], tc[o + 11], tc[o + 12], tc[o + 13], tc[o + 14], tc[o + 15], tc[o + 16], tc[o + 17], tc[o + 18], tc[o + 19], tc[o + 20],
@@ -95,8 +90,9 @@ def rk4_stages(t, x, z, h, p, tab, u, noise, k1, k2, k3, k4, xt, aux, mode, mw, 
     state gives the position (stage s+1 is at x_r + c k_s[X_R], and k_s[X_R] is stage s's
     velocity): their long chain of dependent operations then overlaps with that stage's work.
     The last stage evaluates those of the next step's first stage (at ``t_after``, the time the
-    caller will pass next), kept with their time and position in ``tc`` (:func:`terms_cache`, or
-    an empty array: no cache) and used only by an evaluation at exactly that time and position.
+    caller will pass next), kept with their time and position in ``tc``
+    (``np.full(TERMS_CACHE_SIZE, nan)``, or an empty array: no cache) and used only by an
+    evaluation at exactly that time and position.
     Every evaluation uses exactly the terms of its own time and position: the results are those
     of sim.rhs.rhs, wherever the terms were computed.
     """
