@@ -95,3 +95,49 @@ def test_committed_tables_hold_every_nominal_requirement_on_the_dense_grid(fligh
     rows = dense.dense_rows(flight, None, dense.STEP_S, dispersed=False)
     assert len(rows) == 2 * dense.dense_times(flight).size
     assert dense.misses(rows) == []
+
+
+def _rigid_vertices():
+    import itertools
+    from models.dispersion_ranges import envelope_ranges
+    from sim.linear import uncertainty as unc
+    r = envelope_ranges()
+    return [unc.Dispersion(cn, x, i, th) for cn, x, i, th in
+            itertools.product(r.cn, r.x_cp_m, r.inertia, r.thrust)]
+
+
+def test_the_rigid_corners_bound_the_rigid_margins_of_the_vertices(flight):
+    """The two corners the relief's re-tuning holds (sim.linear.uncertainty.rigid_corners) are,
+    of the 16 rigid vertices of the envelope with the committed law, the one with the smallest
+    lower gain margin and phase margin (destabilising) and the one with the smallest upper gain
+    margin (stiff), before, at and after maximum dynamic pressure."""
+    from sim.linear import uncertainty as unc
+    destab, stiff = unc.rigid_corners()
+    vertices = _rigid_vertices()
+    assert destab in vertices and stiff in vertices
+    for t in (45.0, 60.0, 75.0, 90.0):
+        pt = point_at(flight, t)
+        m = {c: dense.flown_loop(flight, pt, "pitch", c).margins() for c in vertices}
+        assert min(m, key=lambda c: m[c].gm_lower_dB) == destab, t
+        assert min(m, key=lambda c: m[c].pm_deg) == destab, t
+        assert min(m, key=lambda c: m[c].gm_upper_dB) == stiff, t
+
+
+@pytest.mark.slow
+def test_committed_tables_hold_the_dispersed_rigid_requirements_at_the_corners(flight):
+    """The committed law as flown, every 0.5 s of the steered ascent, both planes, at the two rigid
+    corners of the envelope (modal parameters nominal): the dispersed rigid requirements (3 dB
+    both ways, 20 deg). The re-run design of the previous tables read 2.59 dB of lower margin at
+    54.5 s in this corner (README)."""
+    from sim.linear import uncertainty as unc
+    from sim.linear.margins import DISPERSED
+    bad = []
+    for t in dense.dense_times(flight):
+        pt = point_at(flight, t)
+        for plane in ("pitch", "yaw"):
+            for c in unc.rigid_corners():
+                m = dense.flown_loop(flight, pt, plane, c).margins()
+                if not (m.stable and min(m.gm_upper_dB, m.gm_lower_dB) >= DISPERSED.rigid_gm_dB
+                        and m.pm_deg >= DISPERSED.rigid_pm_deg):
+                    bad.append(f"{t:.1f} {plane} {c.label}: GM {m.gm_upper_dB:.2f}/{m.gm_lower_dB:.2f} PM {m.pm_deg:.1f}")
+    assert bad == []

@@ -79,6 +79,15 @@ K_LR_CANDIDATES = (0.06, 0.05, 0.04, 0.035, 0.03, 0.025, 0.02, 0.015, 0.0125, 0.
 #: open point 2 of docs/design.md), 3 deg of phase margin and 2 dB of bending gain margin
 RELIEF_NOMINAL = Requirements(NOMINAL.rigid_gm_dB + 1.0, NOMINAL.rigid_pm_deg + 3.0,
                               NOMINAL.bending_gm_dB + 2.0, NOMINAL.bending_pm_deg)
+#: dispersed rigid requirements the relieved loop's rigid corners
+#: (:func:`sim.linear.uncertainty.rigid_corners`) must meet at a design point: the dispersed ones
+#: with the same design margin as :data:`RELIEF_NOMINAL` (1 dB, 3 deg). Between two design points
+#: the law is interpolated while the plant moves on: the lower margin of the destabilising corner
+#: fell by up to 0.6 dB from a design point to the next dense-grid instants (2.59 dB at 54.5 s
+#: between points that met 3.0 dB exactly), most where the nominal angle of attack crosses a
+#: breakpoint of the aerodynamic table (the slope dCN/dalpha steps there)
+RELIEF_DISPERSED = Requirements(DISPERSED.rigid_gm_dB + 1.0, DISPERSED.rigid_pm_deg + 3.0,
+                                DISPERSED.bending_gm_dB, DISPERSED.bending_pm_deg)
 #: bounds of the factors on (K_theta, K_q, K_i) the re-tuning with the relief may apply
 RETUNE_BOUNDS = np.array([[0.5, 2.0], [0.5, 2.0], [0.5, 1.5]])
 #: largest change of K_lr per m/s of V_ng along the schedule, rad/(m/s^2) per m/s (0.01 between
@@ -153,8 +162,9 @@ def _loop(d, sections, gains, mission):
                 mission.sensor_delay_s + mission.actuator_delay_s, d.omega_rad_s)
 
 
-def _slack(loops, gains, req: Requirements) -> float:
-    """Smallest margin slack over the loops, each normalised by its requirement (0: just met)."""
+def _slack(loops, gains, req: Requirements, rigid_only=False) -> float:
+    """Smallest margin slack over the loops, each normalised by its requirement (0: just met);
+    ``rigid_only``: the rigid gain and phase margins only."""
     worst = math.inf
     for lp in loops:
         lpg = lp.with_gains(gains)
@@ -163,17 +173,28 @@ def _slack(loops, gains, req: Requirements) -> float:
         m = lpg.margins()
         worst = min(worst, (m.gm_upper_dB - req.rigid_gm_dB) / req.rigid_gm_dB,
                     (m.gm_lower_dB - req.rigid_gm_dB) / req.rigid_gm_dB,
-                    (m.pm_deg - req.rigid_pm_deg) / req.rigid_pm_deg,
-                    (m.min_bending_gm_dB - req.bending_gm_dB) / req.bending_gm_dB)
+                    (m.pm_deg - req.rigid_pm_deg) / req.rigid_pm_deg)
+        if not rigid_only:
+            worst = min(worst, (m.min_bending_gm_dB - req.bending_gm_dB) / req.bending_gm_dB)
     return worst
 
 
-def retune_for_relief(loops, gains, k_lr, w_lr=W_LR_RAD_S, maxiter=200) -> tuple:
+def _relief_slack(loops, corners, gains) -> float:
+    """The slack of the relieved law: the nominal loops against :data:`RELIEF_NOMINAL`, the
+    rigid corners' loops against the rigid part of :data:`RELIEF_DISPERSED`."""
+    s = _slack(loops, gains, RELIEF_NOMINAL)
+    if corners and s > -10.0:
+        s = min(s, _slack(corners, gains, RELIEF_DISPERSED, rigid_only=True))
+    return s
+
+
+def retune_for_relief(loops, gains, k_lr, w_lr=W_LR_RAD_S, maxiter=200, corners=()) -> tuple:
     """Re-tune K_theta, K_q, K_i from ``gains`` with the relief ``(k_lr, w_lr)`` in the loop.
 
     The smallest change of the three gains (the sum of their squared log-factors, bounded by
-    :data:`RETUNE_BOUNDS`) for which :func:`_slack` against :data:`RELIEF_NOMINAL` is not
-    negative over the loops (both planes), by Nelder-Mead with a penalty: the H-infinity gains
+    :data:`RETUNE_BOUNDS`) for which :func:`_relief_slack` is not negative (the nominal loops of
+    both planes against :data:`RELIEF_NOMINAL`, the rigid-corner loops ``corners`` against
+    :data:`RELIEF_DISPERSED`), by Nelder-Mead with a penalty: the H-infinity gains
     are kept where the relief does not need a change (their bending roll-off is what holds the
     dispersed bending margins). The relief lowers
     the attitude loop's low-frequency gain (that is its purpose) and with it the lower gain
@@ -196,13 +217,13 @@ def retune_for_relief(loops, gains, k_lr, w_lr=W_LR_RAD_S, maxiter=200) -> tuple
     def cost(x):
         g = gains_of(x)
         change = float(np.sum(np.log(g[:3] / g0[:3]) ** 2))
-        return change + 100.0 * max(0.0, -_slack(loops, g, RELIEF_NOMINAL))
+        return change + 100.0 * max(0.0, -_relief_slack(loops, corners, g))
 
     simplex = x0 + 0.2 * np.vstack([np.zeros(3), np.eye(3)])
     res = minimize(cost, x0, method="Nelder-Mead",
                    options={"maxiter": maxiter, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": simplex})
     g = gains_of(res.x)
-    return g, _slack(loops, g, RELIEF_NOMINAL)
+    return g, _relief_slack(loops, corners, g)
 
 
 def _dispersed_misses(datas, filters, gains, mission) -> list:
@@ -221,19 +242,21 @@ def choose_relief(point, datas, filters, loops, gains, mission, envelope=True,
     """The load-relief gain at a point, and the rigid gains re-tuned with it (module docstring).
 
     The largest ``K_lr`` of :data:`K_LR_CANDIDATES` whose re-tuned loops meet
-    :data:`RELIEF_NOMINAL` in both planes (and, with ``envelope``, :data:`DISPERSED` in every
-    case of the envelope); ``gains`` unchanged with ``K_lr = 0`` when none does or when the
+    :data:`RELIEF_NOMINAL` in both planes (and, with ``envelope``, whose rigid corners meet
+    :data:`RELIEF_DISPERSED` and every case of the envelope :data:`DISPERSED`); ``gains`` unchanged with ``K_lr = 0`` when none does or when the
     dynamic pressure is below :data:`QBAR_MIN_RELIEF_PA`. ``k_lr_max`` caps the candidates (and
     is tried first when it is below the largest). Returns the seven numbers flown.
     """
     base = np.array([*np.asarray(gains, dtype=float)[:5], 0.0, 0.0])
     if point.qbar_Pa < QBAR_MIN_RELIEF_PA:
         return base
+    corners = [_loop(unc.apply(datas[p], c), filters[p].sections(), base, mission)
+               for p in PLANES for c in unc.rigid_corners()] if envelope else []
     cands = [k for k in K_LR_CANDIDATES if k <= k_lr_max]
     if k_lr_max < K_LR_CANDIDATES[0] and k_lr_max > 0.0 and k_lr_max not in cands:
         cands.insert(0, k_lr_max)
     for k_lr in cands:
-        g, slack = retune_for_relief(loops, base, k_lr)
+        g, slack = retune_for_relief(loops, base, k_lr, corners=corners)
         if slack < 0.0:
             continue
         if envelope and _dispersed_misses(datas, filters, g, mission):

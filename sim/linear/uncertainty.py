@@ -101,6 +101,21 @@ def envelope(path=DEFAULT_DISPERSIONS) -> list:
     return cases
 
 
+def rigid_corners(path=DEFAULT_DISPERSIONS) -> tuple:
+    """The two rigid-body vertices of the envelope that bound the rigid gain margins, modal
+    parameters nominal: ``(destabilising, stiff)``.
+
+    The destabilising corner (highest normal-force slope, centre of pressure furthest forward,
+    highest inertia, lowest thrust: the largest aerodynamic instability against the least control
+    power) sets the lower gain margin and the phase margin; the stiff corner (the opposite
+    vertex) sets the upper gain margin. Over the ascent's envelope these are the cases with the
+    smallest rigid margins (``margins_dense.csv``).
+    """
+    r = envelope_ranges(path)
+    return (Dispersion(cn=r.cn[1], x_cp_m=r.x_cp_m[1], inertia=r.inertia[1], thrust=r.thrust[0]),
+            Dispersion(cn=r.cn[0], x_cp_m=r.x_cp_m[0], inertia=r.inertia[0], thrust=r.thrust[1]))
+
+
 def mode1_range(d: PlaneData, path=DEFAULT_DISPERSIONS) -> tuple:
     """(lowest, nominal, highest) first-mode frequency over the envelope, rad/s."""
     w = float(d.omega_rad_s[0])
