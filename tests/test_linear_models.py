@@ -162,3 +162,23 @@ def test_specific_force_output_equals_the_linearised_simulator(flight, points, p
         eta_dd = slice(6 + n, 6 + 2 * n)
         wrong = c - 2.0 * (-d.sign * d.phi_h @ np.asarray(m.A)[eta_dd])     # elastic sign flipped
         assert np.abs(cn - wrong).max() > 0.1 * scale
+
+
+def test_pole_errors_compare_a_near_double_pole_by_its_cluster():
+    """A nearly defective pair (0.39 +- 0.0134j, the pitch plane's rigid pair at 19 s) splits into
+    two real poles under a perturbation of ~3e-4 of the product of its roots: the roots move by
+    ~0.016 (three times the rigid tolerance), the cluster's polynomial by 3e-4; a pair whose mean
+    moves is still seen; separate poles keep their own distances."""
+    def pair(mean, bc):
+        return np.linalg.eigvals(np.array([[mean, 1.0], [bc, mean]]))
+    far = np.array([-3.0, 5.0 + 2.0j, 5.0 - 2.0j])
+    a = np.concatenate([pair(0.39, -0.0134 ** 2), far])
+    split = np.concatenate([pair(0.39, 0.0095 ** 2), far * (1 + 1e-4)])
+    ref, mat, raw = numerical.pole_errors(a, split, cluster_radius=0.0)
+    assert np.max(raw) > 3 * numerical.RIGID_TOL                      # one by one: a miss
+    ref, mat, err = numerical.pole_errors(a, split)
+    assert np.max(err) < 1e-3                                          # the cluster: 2.7e-4
+    assert np.isclose(np.max(err[np.abs(ref) > 1.0]), 1e-4, rtol=1e-3)   # the others as before
+    moved = np.concatenate([pair(0.40, -0.0134 ** 2), far])
+    _, _, err = numerical.pole_errors(a, moved)
+    assert np.max(err) > 3 * numerical.RIGID_TOL                      # the sum moved by 0.02

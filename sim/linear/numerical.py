@@ -217,13 +217,44 @@ def match_poles(reference, other):
     return ref, np.asarray(matched)
 
 
-def pole_errors(analytic, numerical):
-    """Relative distance of each analytic pole to its numerical partner, ``|p_a - p_n| / max(|p_a|, 1)``.
+#: analytic poles closer than this (relative to max(|p|, 1)) are compared as one cluster
+CLUSTER_RADIUS = 0.05
+
+
+def pole_errors(analytic, numerical, cluster_radius=CLUSTER_RADIUS):
+    """Relative distance of each analytic pole to its numerical partner, ``|p_a - p_n| / max(|p_a|, 1)``;
+    near-coincident poles by their cluster's polynomial.
+
+    A double eigenvalue is ill-conditioned: a perturbation ``e`` of the matrix moves its two
+    roots by ``~sqrt(e)`` (a pair 0.390 +- 0.013j becomes the real 0.381 and 0.400 under a
+    relative change of the model of ~1e-4: the rigid pair of the pitch plane at 19 s, where the
+    aerodynamic pole and the attitude pole nearly meet), while the cluster's symmetric functions
+    (its mean, the product of its roots) move by ``~e``. Poles of the analytic set within
+    ``cluster_radius`` of each other (transitively) form a cluster; each of them gets the
+    largest coefficient difference of the cluster's monic polynomial and its partners',
+    coefficient ``k`` scaled by ``max(|p|, 1)^k``. A cluster radius of 0.05 is the split
+    ``sqrt(e)`` of a defective pair under ``e ~ 2.5e-3``, half the rigid tolerance: closer pairs
+    cannot be told apart at the accuracy checked.
 
     Returns ``(poles_analytic, poles_numerical, relative_error)``.
     """
     ref, mat = match_poles(analytic, numerical)
-    err = np.abs(ref - mat) / np.maximum(np.abs(ref), 1.0)
+    scale = np.maximum(np.abs(ref), 1.0)
+    err = np.abs(ref - mat) / scale
+    n = ref.size
+    label = np.arange(n)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if abs(ref[i] - ref[j]) <= cluster_radius * max(scale[i], scale[j]):
+                label[label == label[j]] = label[i]
+    for c in np.unique(label):
+        idx = np.flatnonzero(label == c)
+        if idx.size < 2:
+            continue
+        s = float(np.max(scale[idx]))
+        ca, cn = np.poly(ref[idx]), np.poly(mat[idx])
+        k = np.arange(idx.size + 1)
+        err[idx] = float(np.max(np.abs(ca - cn) / s ** k))
     return ref, mat, err
 
 
