@@ -1,7 +1,8 @@
 """Command line of the simulator: python -m sim VERB ...
 
 Verbs: checkcase (NASA 6-DoF check cases), nominal (the nominal flight), bench (speed
-figures), design (linear models, bending filters, H-infinity gains, margins).
+figures), design (linear models, bending filters, H-infinity gains, margins), pitch-program
+(the ascent pitch programme: a zero-lift turn in the mean wind).
 
 Bad input prints one line "error: FILE: key '...': expected ..." on stderr and exits with 2,
 leaving no output file.
@@ -63,6 +64,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help="skip the open-loop measurement in the nonlinear flight")
     design.add_argument("--dense-step", type=number(0.001, 100.0), default=None,
                         help="spacing of the dense grid of the margins as flown, s (default 0.5)")
+    program = verbs.add_parser("pitch-program", help="the ascent pitch programme: a zero-lift turn in the mission's mean wind")
+    from sim.pitch_design import CUTOFF_GAMMA_DEG, DEFAULT_OUT as PROGRAM_OUT
+    program.add_argument("--out", default=PROGRAM_OUT, help="the programme's CSV")
+    program.add_argument("--vehicle", default=DEFAULT_VEHICLE, help="vehicle file (TOML)")
+    program.add_argument("--mission", default=DEFAULT_MISSION, help="mission file (TOML): its wind, "
+                         "tables and, as the first iteration, its pitch programme")
+    program.add_argument("--cutoff-gamma", type=number(45.0, 89.0), default=CUTOFF_GAMMA_DEG,
+                         help="cut-off flight-path angle the kick is chosen for, deg")
+    program.add_argument("--iterations", type=integer(2, 20), default=8,
+                         help="nominal flights at most (fly, set the command to the flown flight path, fly ...)")
     return parser
 
 
@@ -82,6 +93,9 @@ def main(argv=None) -> int:
         if args.verb == "design":
             from sim import design
             return design.main(args)
+        if args.verb == "pitch-program":
+            from sim import pitch_design
+            return pitch_design.main(args)
     except InputError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
