@@ -79,3 +79,50 @@ def test_bad_vehicle_gives_one_line_and_writes_nothing(tmp_path):
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and r.stderr.startswith("error: ")
     assert not out.exists()
+
+
+# --- the committed programme in flight ---------------------------------------------------------
+#: where the test holds the programme to zero lift: the zero-lift turn (from BLEND_END_S) where
+#: the dynamic pressure is above half its maximum (19 kPa): the trim demand there is what the
+#: TVC authority requirement (GNC-2) is about
+Q_LEVEL_PA = 10.0e3
+#: bound on the flown air-relative path against the command, smoothed over the design's window:
+#: the design converged to 0.019 deg in its noise-free flight (the file's header); the seed-0
+#: sensor noise of `python -m sim nominal` moves it by less than 0.005 deg; 0.03 deg leaves 0.01
+#: deg, so a programme off the fixed point by more than that (one more or one less design
+#: iteration: 0.05-0.3 deg) fails
+ZERO_LIFT_BOUND_DEG = 0.03
+
+
+def test_committed_programme_flies_at_zero_lift_where_the_dynamic_pressure_is():
+    """The nominal of `python -m sim nominal` (seed-0 sensor noise) with the committed programme,
+    the load relief off as in the design (it steers toward the tables' f_ref, which the design
+    chain sets from the flight of the committed programme): the pitch command is the flown
+    air-relative flight path, so the angle of attack in the pitch plane is the attitude error."""
+    from models.fcs import layout as F
+    from sim.mission import load_mission
+    from sim.outputs import time_series
+    from sim.pack import draw_noise, pack
+    from sim.run import run
+    from sim.vehicle import load_flight_vehicle
+
+    vehicle, mission = load_flight_vehicle(), P.without_load_relief(load_mission())
+    inputs = pack(vehicle, mission)
+    result = run(inputs, *draw_noise(inputs, np.random.default_rng(0)))
+    assert result.status_name == "ok"
+    cols = time_series(result, vehicle, mission)
+    gamma, _, _, _ = P.pitch_plane(mission, result)
+    n = int(round(P.SMOOTH_S / float(cols["t_s"][1] - cols["t_s"][0])))
+    flown_deg = np.degrees(P._running_mean(gamma, n))
+    sel = ((cols["t_s"] - mission.release_time_s >= P.BLEND_END_S) & (cols["qbar_Pa"] > Q_LEVEL_PA)
+           & (cols["phase"] == F.PHASE_ASCENT))
+    assert sel.sum() > 5000                            # 50 s of the ascent, max q among them
+    assert np.argmax(cols["qbar_Pa"]) in np.nonzero(sel)[0]
+    assert np.max(np.abs(cols["pitch_cmd_deg"][sel] - flown_deg[sel])) < ZERO_LIFT_BOUND_DEG
+    # the angle of attack is then the attitude error and the path's 1-20 Hz ripple: a tenth of
+    # the hand-placed programme's 1.6-2.8 deg (nominal on main), bounded by the same identity
+    alpha = cols["alpha_pitch_deg"][sel]
+    ripple = np.max(np.abs(np.degrees(gamma[sel]) - flown_deg[sel]))
+    lag = np.max(np.abs(cols["pitch_deg"][sel] - cols["pitch_cmd_deg"][sel]))
+    assert np.max(np.abs(alpha)) < ZERO_LIFT_BOUND_DEG + ripple + lag
+    assert np.max(np.abs(alpha)) < 0.2
