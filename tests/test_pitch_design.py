@@ -89,8 +89,8 @@ Q_LEVEL_PA = 10.0e3
 #: bound on the flown air-relative path against the command, smoothed over the design's window:
 #: the design converged to 0.019 deg in its noise-free flight (the file's header); the seed-0
 #: sensor noise of `python -m sim nominal` moves it by less than 0.005 deg; 0.03 deg leaves 0.01
-#: deg, so a programme off the fixed point by more than that (one more or one less design
-#: iteration: 0.05-0.3 deg) fails
+#: deg, so a programme off the fixed point by more than that fails (the design's earlier
+#: iterations: 0.04 deg one flight before the last, 0.6 two before; the hand-placed programme 2.8)
 ZERO_LIFT_BOUND_DEG = 0.03
 
 
