@@ -119,6 +119,7 @@ PARAMETERS = Array("p", "parameters", (
     Field("P_SLOSH", 1, "1", "1: the slosh masses move (tables.slosh; the mass table is then the rigid body less them)"),
     Field("P_SLOSH_FREQ_SCALE", 2, "1", "slosh frequency scale, LOX and LH2 (dispersion; 1 nominal)"),
     Field("P_SLOSH_ZETA_SCALE", 2, "1", "slosh damping-ratio scale, LOX and LH2 (dispersion; 1 nominal)"),
+    Field("P_GAUGE_BIAS", 1, "kg", "propellant gauge error: what it reads above the propellant on board"),
 ), "N_P", None)
 
 AUXILIARY = Array("aux", "auxiliary record", (
@@ -176,6 +177,7 @@ MEASUREMENT = Array("meas", "navigation unit measurement", (
     Field("M_V", 3, "m/s", "measured velocity, inertial"),
     Field("M_F", 3, "m/s^2", "measured specific force, body axes"),
     Field("M_T", 1, "s", "time of the sample"),
+    Field("M_PROP", 1, "kg", "propellant on board read by the propellant gauge (models.sensors)"),
 ), "N_MEAS", None)
 
 ARRAYS = (STATE, DISCRETE, INPUTS, PARAMETERS, AUXILIARY, MEASUREMENT)
@@ -272,7 +274,8 @@ P_X_CMQ = 88                # m: reference station of the damping coefficient ta
 P_SLOSH = 89                # 1: 1: the slosh masses move (tables.slosh; the mass table is then the rigid body less them)
 P_SLOSH_FREQ_SCALE = 90     # (2) 1: slosh frequency scale, LOX and LH2 (dispersion; 1 nominal)
 P_SLOSH_ZETA_SCALE = 92     # (2) 1: slosh damping-ratio scale, LOX and LH2 (dispersion; 1 nominal)
-N_P = 94
+P_GAUGE_BIAS = 94           # kg: propellant gauge error: what it reads above the propellant on board
+N_P = 95
 # aux: auxiliary record
 A_T_ROT = 0                 # rad: Earth rotation angle omega_E t
 A_R_E = 1                   # (3) m: position, Earth-fixed frame
@@ -327,7 +330,8 @@ M_R = 7                     # (3) m: measured position, inertial
 M_V = 10                    # (3) m/s: measured velocity, inertial
 M_F = 13                    # (3) m/s^2: measured specific force, body axes
 M_T = 16                    # s: time of the sample
-N_MEAS = 17
+M_PROP = 17                 # kg: propellant on board read by the propellant gauge (models.sensors)
+N_MEAS = 18
 # </generated>
 
 

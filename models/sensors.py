@@ -2,7 +2,8 @@
 
 The unit sits at station ``x_hns`` on the structure; it measures (seed paper, Eqs. 12-19) the
 attitude and rate of the local structure, its own position and velocity, and the specific
-force at its location::
+force at its location; the record also carries the propellant gauge's reading (the propellant on
+board plus the gauge's error ``P_GAUGE_BIAS``, what the ascent cut-off acts on)::
 
     attitude  q_SI = q_BI * q(bias + noise + theta_el(x_hns))
     rate      w_S  = w_BI_B + theta_el'(x_hns) + bias + noise
@@ -47,9 +48,10 @@ from numba import njit
 from models.attitude import quat_multiply
 from models.bending import MQ_PHI_H, MQ_TH_H, N_MQ, grid_index, point_shape
 from models.linalg3 import cross, mat_t_vec, mat_vec
-from models.layout import (A_C_BI, A_FILL, A_G_I, A_X_CG, M_F, M_Q, M_R, M_T, M_V, M_W, P_BIAS_ACC,
-                        P_BIAS_ATT, P_BIAS_RATE, P_CG_Y, P_CG_Z, P_FILL_GRID, P_MODES, P_N_MODES,
-                        P_NOISE, P_PICKUP, P_X_HNS, X_ETA, X_Q, X_R, X_V, X_W)
+from models.layout import (A_C_BI, A_FILL, A_G_I, A_X_CG, M_F, M_PROP, M_Q, M_R, M_T, M_V, M_W,
+                        P_BIAS_ACC, P_BIAS_ATT, P_BIAS_RATE, P_CG_Y, P_CG_Z, P_FILL_GRID,
+                        P_GAUGE_BIAS, P_MASS_DRY, P_MODES, P_N_MODES, P_NOISE, P_PICKUP, P_X_HNS,
+                        X_ETA, X_M, X_Q, X_R, X_V, X_W)
 
 
 @njit(cache=True)
@@ -126,6 +128,9 @@ def hns_measure(t, x, dx, aux, p, tab, noise, meas, work):
     meas[M_F + 1] = sy + ey + fy + av_el + p[P_BIAS_ACC + 1] + s_acc * noise[13]
     meas[M_F + 2] = sz + ez + fz + aw_el + p[P_BIAS_ACC + 2] + s_acc * noise[14]
     meas[M_T] = t
+    # propellant gauge: the propellant on board with the gauge's error, constant over a flight
+    # (a bias: the vehicle file's [mission] propellant_gauge_error_kg bounds it)
+    meas[M_PROP] = x[X_M] - p[P_MASS_DRY] + p[P_GAUGE_BIAS]
 
 
 #: entries of the previous-sample record before the state copy: t, g_I (3), C_BI (9)

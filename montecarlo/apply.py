@@ -198,6 +198,8 @@ for _axis, _i in zip("xyz", range(3)):
     TARGETS[f"sensor.attitude_bias_{_axis}_rad"] = Target(_p(L.P_BIAS_ATT + _i), modes=("add", "set"))
     TARGETS[f"sensor.rate_bias_{_axis}_rad_s"] = Target(_p(L.P_BIAS_RATE + _i), modes=("add", "set"))
     TARGETS[f"sensor.accel_bias_{_axis}_m_s2"] = Target(_p(L.P_BIAS_ACC + _i), modes=("add", "set"))
+TARGETS["sensor.propellant_gauge_bias_kg"] = Target(_p(L.P_GAUGE_BIAS), modes=("add", "set"),
+                                                   doc="propellant gauge error (the ascent cut-off's estimate)")
 
 
 def apply(nominal: RunInputs, values: dict, parameters, turbulence_w20=None, patches=None) -> RunInputs:

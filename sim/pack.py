@@ -251,10 +251,22 @@ def initial_state_on_pad(vehicle: FlightVehicle, mission: Mission):
     return x0, z0, u0
 
 
+def ascent_cutoff_propellant(vehicle: FlightVehicle) -> float:
+    """The gauge reading (kg) at which the flight software cuts the ascent at the latest: the
+    vehicle file's return budgets plus its protected reserve. The burn may end with the gauge's
+    error less on board: that fill must lie on the structural tables (they are not extrapolated)."""
+    m = vehicle.structure.mission
+    limit = m.ascent_cutoff_propellant_kg
+    fill = (limit - m.propellant_gauge_error_kg) / vehicle.structure.loaded_propellant_kg
+    if fill < float(np.min(vehicle.modes.fill)) - 1e-12:
+        raise ValueError(f"{vehicle.source}: the ascent's propellant limit ({limit:g} kg less the "
+                         f"{m.propellant_gauge_error_kg:g} kg gauge error, fill {fill:.3f}) lies below "
+                         f"the mode tables' lowest fill {float(np.min(vehicle.modes.fill)):g}")
+    return limit
+
+
 def software_inputs(vehicle: FlightVehicle, mission: Mission):
     """``(fp, fs0, ftab)``: the flight software's parameters, initial state and tables."""
-    st = vehicle.structure
-    eng = st.engine
     fp = np.zeros(F.N_FP)
     fp[F.F_PERIOD] = 1.0 / mission.fsw_rate_hz
     fp[F.F_T_RELEASE] = mission.release_time_s
@@ -262,8 +274,7 @@ def software_inputs(vehicle: FlightVehicle, mission: Mission):
     fp[F.F_AZIMUTH] = mission.azimuth_rad
     fp[F.F_ROLL] = mission.roll_rad
     fp[F.F_APOGEE] = mission.apogee_m
-    mdot = eng.mass_flow_kg_s * mission.throttle
-    fp[F.F_T_BURN_MAX] = st.mission.ascent_propellant_kg / mdot - mission.release_time_s
+    fp[F.F_PROP_CUTOFF] = ascent_cutoff_propellant(vehicle)
     c_ne = ned_from_ecef_matrix(mission.latitude_rad, mission.longitude_rad)
     q_li = np.empty(4)
     quat_from_dcm(c_ne, q_li)                 # the launch frame: NED at the pad at t = 0

@@ -84,5 +84,5 @@ def _check_propellant(p, final_mass_kg: float) -> None:
     if over > 1e-9 * p[L.P_MASS_DRY]:
         raise PropellantExhausted(
             f"the flight burned {over:.4g} kg more propellant than the {p[L.P_PROP_LOADED]:.6g} kg "
-            f"loaded: expected a propellant budget (the vehicle file's mission.ascent_propellant_kg, throttle, "
-            f"cut-off) within the load")
+            f"loaded: expected a propellant budget (the vehicle file's mission budgets and ascent_protected_reserve_kg, "
+            f"throttle, cut-off) within the load")

@@ -11,7 +11,7 @@ def _fp(end_phase=F.PHASE_COAST):
     fp = np.zeros(F.N_FP)
     fp[F.F_T_RELEASE] = 2.0
     fp[F.F_APOGEE] = 37000.0
-    fp[F.F_T_BURN_MAX] = 120.0
+    fp[F.F_PROP_CUTOFF] = 415.0
     fp[F.F_COAST_S] = 0.5
     fp[F.F_END_PHASE] = end_phase
     fp[F.F_BB_MIN_S] = 5.0
@@ -29,37 +29,39 @@ def test_the_table_names_every_phase_flown_in_order():
 
 def test_entry_conditions():
     fp, fs = _fp(), np.zeros(F.n_fs(0))
-    assert transition(F.PHASE_PAD, 1.99, 0.0, False, False, fs, fp) == F.PHASE_PAD
-    assert transition(F.PHASE_PAD, 2.0, 0.0, False, False, fs, fp) == F.PHASE_ASCENT
+    assert transition(F.PHASE_PAD, 1.99, 0.0, 1000.0, False, False, fs, fp) == F.PHASE_PAD
+    assert transition(F.PHASE_PAD, 2.0, 0.0, 1000.0, False, False, fs, fp) == F.PHASE_ASCENT
     assert fs[F.S_T_PHASE] == 2.0
-    assert transition(F.PHASE_ASCENT, 50.0, 36999.0, False, False, fs, fp) == F.PHASE_ASCENT
-    assert transition(F.PHASE_ASCENT, 108.0, 37000.0, False, False, fs, fp) == F.PHASE_COAST
+    assert transition(F.PHASE_ASCENT, 50.0, 36999.0, 1000.0, False, False, fs, fp) == F.PHASE_ASCENT
+    assert transition(F.PHASE_ASCENT, 108.0, 37000.0, 1000.0, False, False, fs, fp) == F.PHASE_COAST
     assert fs[F.S_T_MECO] == 108.0
-    fs[F.S_T_PHASE] = 2.0                                   # the burn limit, apogee not reached
-    assert transition(F.PHASE_ASCENT, 122.0, 0.0, False, False, fs, fp) == F.PHASE_COAST
+    # the propellant limit, apogee not reached: the gauge's reading decides, not the time
+    assert transition(F.PHASE_ASCENT, 500.0, 0.0, 415.01, False, False, fs, fp) == F.PHASE_ASCENT
+    assert transition(F.PHASE_ASCENT, 60.0, 0.0, 415.0, False, False, fs, fp) == F.PHASE_COAST
+    assert fs[F.S_T_MECO] == 60.0
     # the run's last phase (end_after = "ascent") is never left, whatever the conditions
-    assert transition(F.PHASE_COAST, 200.0, 99e3, True, True, fs, fp) == F.PHASE_COAST
+    assert transition(F.PHASE_COAST, 200.0, 99e3, 1000.0, True, True, fs, fp) == F.PHASE_COAST
 
 
 def test_the_return_phases_one_transition_each():
     fp, fs = _fp(F.PHASE_EXO_COAST), np.zeros(F.n_fs(0))
     fs[F.S_T_MECO] = 108.0
     # coast -> flip once the engine has tailed off (F_COAST_S after the cut-off)
-    assert transition(F.PHASE_COAST, 108.49, 0.0, True, True, fs, fp) == F.PHASE_COAST
-    assert transition(F.PHASE_COAST, 108.5, 0.0, False, False, fs, fp) == F.PHASE_FLIP
+    assert transition(F.PHASE_COAST, 108.49, 0.0, 1000.0, True, True, fs, fp) == F.PHASE_COAST
+    assert transition(F.PHASE_COAST, 108.5, 0.0, 1000.0, False, False, fs, fp) == F.PHASE_FLIP
     assert fs[F.S_T_PHASE] == 108.5
     # flip -> boost-back: aligned, and not before F_BB_MIN_S after the cut-off
-    assert transition(F.PHASE_FLIP, 112.0, 0.0, True, False, fs, fp) == F.PHASE_FLIP
-    assert transition(F.PHASE_FLIP, 130.0, 0.0, False, True, fs, fp) == F.PHASE_FLIP
+    assert transition(F.PHASE_FLIP, 112.0, 0.0, 1000.0, True, False, fs, fp) == F.PHASE_FLIP
+    assert transition(F.PHASE_FLIP, 130.0, 0.0, 1000.0, False, True, fs, fp) == F.PHASE_FLIP
     fs[F.S_INT] = fs[F.S_INT + 1] = 0.3
-    assert transition(F.PHASE_FLIP, 130.0, 0.0, True, False, fs, fp) == F.PHASE_BOOSTBACK
+    assert transition(F.PHASE_FLIP, 130.0, 0.0, 1000.0, True, False, fs, fp) == F.PHASE_BOOSTBACK
     assert fs[F.S_T_PHASE] == 130.0 and fs[F.S_INT] == 0.0 and fs[F.S_INT + 1] == 0.0
     assert math.isnan(fs[F.S_MISS_PREV])                    # the cut-off secant starts afresh
     # boost-back -> exo coast on the guidance's cut-off, which is the second cut-off time
-    assert transition(F.PHASE_BOOSTBACK, 135.0, 0.0, True, False, fs, fp) == F.PHASE_BOOSTBACK
-    assert transition(F.PHASE_BOOSTBACK, 141.0, 0.0, False, True, fs, fp) == F.PHASE_EXO_COAST
+    assert transition(F.PHASE_BOOSTBACK, 135.0, 0.0, 1000.0, True, False, fs, fp) == F.PHASE_BOOSTBACK
+    assert transition(F.PHASE_BOOSTBACK, 141.0, 0.0, 1000.0, False, True, fs, fp) == F.PHASE_EXO_COAST
     assert fs[F.S_T_MECO] == 141.0
-    assert transition(F.PHASE_EXO_COAST, 500.0, 0.0, True, True, fs, fp) == F.PHASE_EXO_COAST
+    assert transition(F.PHASE_EXO_COAST, 500.0, 0.0, 1000.0, True, True, fs, fp) == F.PHASE_EXO_COAST
 
 
 def test_reignition_needs_both_the_attitude_and_the_rate():

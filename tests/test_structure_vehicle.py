@@ -134,6 +134,8 @@ apogee_m = 30000.0
 ascent_propellant_kg = 500.0
 boostback_propellant_kg = 50.0
 landing_propellant_kg = 50.0
+propellant_gauge_error_kg = 5.0
+ascent_protected_reserve_kg = 20.0
 [fem]
 element = "timoshenko"
 rotary_inertia = true
@@ -379,6 +381,14 @@ BAD = [
     ('element = "timoshenko"', 'element = "bernoulli"', "'fem.element': expected one of"),
     ("[damping]\n", "[aero]\ncd = 0.4\n\n[damping]\n", "'aero': unknown key"),
     ("[geometry]\n", "[geometry\n", "not valid TOML"),
+    ("ascent_protected_reserve_kg = 145.0 ", "ascent_protected_reserve_kg = 10.0 ",
+     "'mission.ascent_protected_reserve_kg': expected at least propellant_gauge_error_kg (20 kg"),
+    ("ascent_protected_reserve_kg = 145.0 ", "ascent_protected_reserve_kg = 1800.0 ",
+     "'mission.ascent_protected_reserve_kg': expected boostback + landing propellant + the protected reserve below"),
+    ("propellant_gauge_error_kg = 20.0 ", "propellant_gauge_error_kg = -1.0 ",
+     "'mission.propellant_gauge_error_kg': expected"),
+    ("ascent_protected_reserve_kg = 145.0 ", "ascnt_protected_reserve_kg = 145.0 ",
+     "'mission.ascent_protected_reserve_kg': missing"),
 ]
 
 

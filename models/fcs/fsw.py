@@ -40,7 +40,7 @@ from models.fcs.layout import (
 )
 from models.fcs.phases import reignition_ready, transition
 from models.fcs.return_predictor import boostback_direction, cutoff_now, impact_after_cutoff, miss_ned
-from models.layout import M_F, M_Q, M_R, M_T, M_V, M_W, U_DELTA, U_ENGINE, U_RCS, U_RELEASE
+from models.layout import M_F, M_PROP, M_Q, M_R, M_T, M_V, M_W, U_DELTA, U_ENGINE, U_RCS, U_RELEASE
 
 
 @njit(cache=True)
@@ -76,7 +76,8 @@ def interp_rows(table, value, col):
 
 
 #: what the tick derives from the navigation sample
-Navigation = namedtuple("Navigation", ["v_ng", "h_nav", "h_apogee", "v_rel_x", "v_rel_y", "v_rel_z"])
+Navigation = namedtuple("Navigation", ["v_ng", "h_nav", "h_apogee", "v_rel_x", "v_rel_y", "v_rel_z",
+                                       "prop_kg"])
 #: the control law's schedule at the tick's V_ng
 Gains = namedtuple("Gains", ["k_theta", "k_q", "k_i", "k_zdot", "k_z", "k_lr", "w_lr", "f_ref_pitch",
                              "f_ref_yaw"])
@@ -100,8 +101,9 @@ def attitude_321(azimuth, theta, fp, q_out, work):
 
 @njit(cache=True)
 def navigate(t, meas, phase, fs, fp):
-    """V_ng (integrated here), the navigated altitude, the predicted vacuum apogee h + v_up^2 / 2g
-    and the Earth-relative velocity in inertial axes, from the sample ``meas``."""
+    """V_ng (integrated here), the navigated altitude, the predicted vacuum apogee h + v_up^2 / 2g,
+    the Earth-relative velocity in inertial axes and the propellant gauge's reading, from the
+    sample ``meas``."""
     f_mag = math.sqrt(meas[M_F] ** 2 + meas[M_F + 1] ** 2 + meas[M_F + 2] ** 2)
     if phase != PHASE_PAD:
         fs[S_VNG] += f_mag * fp[F_PERIOD]
@@ -120,7 +122,7 @@ def navigate(t, meas, phase, fs, fp):
     r = math.sqrt(rx * rx + ry * ry + rz * rz)
     g_loc = fp[F_GM] / (r * r)
     h_apogee = h_nav + (v_up * v_up / (2.0 * g_loc) if v_up > 0.0 else 0.0)
-    return Navigation(fs[S_VNG], h_nav, h_apogee, vrx, vry, vrz)
+    return Navigation(fs[S_VNG], h_nav, h_apogee, vrx, vry, vrz, meas[M_PROP])
 
 
 @njit(cache=True)
@@ -415,7 +417,7 @@ def fsw_tick(t, meas, fs, fp, ftab, u, fo, work):
     aligned = cut = False
     if before >= PHASE_FLIP:                        # the return: its attitude command overrides
         theta, aligned, cut = return_guidance(before, t, meas, fs, fp, work, fo)
-    phase = transition(before, t, nav.h_apogee, aligned, cut, fs, fp)
+    phase = transition(before, t, nav.h_apogee, nav.prop_kg, aligned, cut, fs, fp)
     fs[S_PHASE] = phase
     if phase == PHASE_FLIP and before != PHASE_FLIP:  # the flip's first tick
         theta, aligned, cut = return_guidance(phase, t, meas, fs, fp, work, fo)

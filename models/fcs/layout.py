@@ -31,7 +31,8 @@ FLIGHT_PARAMETERS = Array("fp", "flight-software parameters", (
     Field("F_AZIMUTH", 1, "rad", "launch azimuth (trajectory plane) from north"),
     Field("F_ROLL", 1, "rad", "commanded roll angle of the 3-2-1 launch-frame attitude"),
     Field("F_APOGEE", 1, "m", "target apogee (geodetic altitude)"),
-    Field("F_T_BURN_MAX", 1, "s", "cut-off at the latest this long after release (propellant reserve)"),
+    Field("F_PROP_CUTOFF", 1, "kg", "ascent cut-off at the latest when the propellant gauge reads this "
+                                    "(the return budgets plus the protected reserve, sim.pack)"),
     Field("F_Q_LI", 4, "1", "launch frame (NED at the pad at t = 0) relative to inertial"),
     Field("F_A", 1, "m", "semi-major axis of the navigation's ellipsoid"),
     Field("F_E2", 1, "1", "first eccentricity squared of the navigation's ellipsoid"),
@@ -135,7 +136,7 @@ F_THROTTLE = 2              # 1: ascent engine level command
 F_AZIMUTH = 3               # rad: launch azimuth (trajectory plane) from north
 F_ROLL = 4                  # rad: commanded roll angle of the 3-2-1 launch-frame attitude
 F_APOGEE = 5                # m: target apogee (geodetic altitude)
-F_T_BURN_MAX = 6            # s: cut-off at the latest this long after release (propellant reserve)
+F_PROP_CUTOFF = 6           # kg: ascent cut-off at the latest when the propellant gauge reads this (the return budgets plus the protected reserve, sim.pack)
 F_Q_LI = 7                  # (4) 1: launch frame (NED at the pad at t = 0) relative to inertial
 F_A = 11                    # m: semi-major axis of the navigation's ellipsoid
 F_E2 = 12                   # 1: first eccentricity squared of the navigation's ellipsoid

@@ -13,7 +13,7 @@ import math
 from numba import njit
 
 from models.fcs.layout import (
-    F_APOGEE, F_BB_ERR, F_BB_MIN_S, F_BB_RATE, F_COAST_S, F_END_PHASE, F_T_BURN_MAX, F_T_RELEASE,
+    F_APOGEE, F_BB_ERR, F_BB_MIN_S, F_BB_RATE, F_COAST_S, F_END_PHASE, F_PROP_CUTOFF, F_T_RELEASE,
     PHASE_ASCENT, PHASE_BOOSTBACK, PHASE_COAST, PHASE_EXO_COAST, PHASE_FLIP, PHASE_PAD, S_INT,
     S_MISS_PREV, S_T_MECO, S_T_PHASE,
 )
@@ -23,7 +23,8 @@ PHASES = (
     ("pad", None, "ignition, t = 0 (the initial phase)"),
     ("ascent", "pad", "t >= F_T_RELEASE: the hold-down is released"),
     ("coast", "ascent", "the vacuum apogee predicted from the navigated state reaches F_APOGEE, "
-                        "or the burn has lasted F_T_BURN_MAX: engine cut-off"),
+                        "or the propellant gauge reads F_PROP_CUTOFF or less (the return budgets "
+                        "and the protected reserve): engine cut-off"),
     ("flip", "coast", "F_COAST_S after the cut-off (the engine has tailed off), unless the run "
                       "ends in the coast: the RCS turns to the boost-back attitude"),
     ("boostback", "flip", "attitude error < F_BB_ERR, body rate < F_BB_RATE and >= F_BB_MIN_S "
@@ -36,9 +37,10 @@ PHASES = (
 
 
 @njit(cache=True)
-def transition(phase, t, h_apogee, aligned, cut, fs, fp):
+def transition(phase, t, h_apogee, prop_kg, aligned, cut, fs, fp):
     """The phase after the entry conditions of this tick (at most one transition per tick).
 
+    ``h_apogee``: the predicted vacuum apogee; ``prop_kg``: the propellant gauge's reading;
     ``aligned``: the flip's attitude and rate are within the re-ignition tolerances;
     ``cut``: the boost-back guidance cuts the engine (models.fcs.fsw.return_guidance)."""
     if phase >= fp[F_END_PHASE]:
@@ -48,7 +50,7 @@ def transition(phase, t, h_apogee, aligned, cut, fs, fp):
             fs[S_T_PHASE] = t
             return PHASE_ASCENT
     elif phase == PHASE_ASCENT:
-        if h_apogee >= fp[F_APOGEE] or t - fs[S_T_PHASE] >= fp[F_T_BURN_MAX]:
+        if h_apogee >= fp[F_APOGEE] or prop_kg <= fp[F_PROP_CUTOFF]:
             fs[S_T_PHASE] = t
             fs[S_T_MECO] = t
             return PHASE_COAST

@@ -108,6 +108,8 @@ def structure_digest(vehicle: Vehicle) -> str:
     values = dataclasses.asdict(vehicle)
     values.pop("name")
     values.pop("source")
+    for key in ("propellant_gauge_error_kg", "ascent_protected_reserve_kg"):
+        values["mission"].pop(key)      # the flight software's cut-off policy: no table uses it
     text = json.dumps(values, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -199,6 +199,14 @@ class Mission:
     ascent_propellant_kg: float
     boostback_propellant_kg: float
     landing_propellant_kg: float
+    propellant_gauge_error_kg: float    # bound of the flight software's propellant estimate's error
+    ascent_protected_reserve_kg: float  # kept above the return budgets by the ascent cut-off
+
+    @property
+    def ascent_cutoff_propellant_kg(self) -> float:
+        """The gauge reading at which the ascent is cut at the latest (the flight-performance
+        reserve rule): the return budgets plus the protected reserve."""
+        return self.boostback_propellant_kg + self.landing_propellant_kg + self.ascent_protected_reserve_kg
 
 
 @dataclass(frozen=True)
@@ -409,11 +417,23 @@ def _mission(top: Table, loaded: float) -> Mission:
     m = Mission(apogee_m=t.number("apogee_m", positive=True, maximum=1.0e6),
                 ascent_propellant_kg=t.number("ascent_propellant_kg", quantity=Q.MASS),
                 boostback_propellant_kg=t.number("boostback_propellant_kg", nonnegative=True, maximum=1.0e7),
-                landing_propellant_kg=t.number("landing_propellant_kg", nonnegative=True, maximum=1.0e7))
+                landing_propellant_kg=t.number("landing_propellant_kg", nonnegative=True, maximum=1.0e7),
+                propellant_gauge_error_kg=t.number("propellant_gauge_error_kg", nonnegative=True,
+                                                   maximum=loaded),
+                ascent_protected_reserve_kg=t.number("ascent_protected_reserve_kg", nonnegative=True,
+                                                     maximum=loaded))
     total = m.ascent_propellant_kg + m.boostback_propellant_kg + m.landing_propellant_kg
     if total > loaded:
         raise t.error("ascent_propellant_kg", f"ascent + boostback + landing propellant <= the loaded "
                       f"propellant {loaded:g} kg; their sum is {total:g} kg, ascent", m.ascent_propellant_kg)
+    if m.ascent_protected_reserve_kg < m.propellant_gauge_error_kg:
+        raise t.error("ascent_protected_reserve_kg", "at least propellant_gauge_error_kg "
+                      f"({m.propellant_gauge_error_kg:g} kg: the return budgets must hold whatever "
+                      "the gauge's error)", m.ascent_protected_reserve_kg)
+    if m.ascent_cutoff_propellant_kg >= loaded:
+        raise t.error("ascent_protected_reserve_kg", "boostback + landing propellant + the protected "
+                      f"reserve below the loaded propellant {loaded:g} kg; their sum is "
+                      f"{m.ascent_cutoff_propellant_kg:g} kg, reserve", m.ascent_protected_reserve_kg)
     t.done()
     return m
 
