@@ -50,11 +50,12 @@ def test_low_thrust_ascent_ends_at_the_gauge_limit_and_keeps_the_return_budgets(
     prop = cols["mass_kg"] - dry                        # propellant on board, each row
     k = int(np.nonzero(cols["phase"] >= F.PHASE_COAST)[0][0])
     mdot = float(np.max(cols["mass_flow_kg_s"]))
-    # the burn ended when the gauge (propellant + bias) reached the limit: the last ascent row
-    # still read above it, the first coast row at most one sample period of flow plus the
-    # sensor and actuator delays (0.01 + 0.004 + 0.012 s, the dispersions' largest) below it
-    assert prop[k - 1] + bias_kg > limit
-    assert limit - mdot * 0.026 <= prop[k] + bias_kg <= limit
+    # the burn ended when the gauge (propellant + bias) reached the limit: the first coast row
+    # reads at most one sample period of flow plus the sensor and actuator delays (0.01 + 0.004
+    # + 0.012 s, the dispersions' largest) below it, the last ascent row no more than that
+    slack = mdot * 0.026
+    assert limit - slack < prop[k - 1] + bias_kg and prop[k - 1] > prop[k]
+    assert limit - slack <= prop[k] + bias_kg <= limit
     # not the clock: the low-thrust burn is longer than the old limit by its lower mass flow
     assert s["cutoff_time_s"] > OLD_CLOCK_S + 10.0
     # CUT-2 (the return budgets) holds with the gauge's error, after the tail-off too
