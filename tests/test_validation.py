@@ -202,9 +202,11 @@ def test_a_flight_that_burns_more_propellant_than_loaded_is_an_error():
     from sim.valid import invalid
     _, _, nominal, _ = setup(str(VEHICLE), str(MISSION), str(DISPERSIONS))
     less = Parameter(name="p", target="mass.propellant_kg", distribution="normal", mode="add", unit="kg")
-    inputs = apply(nominal, {"p": -1950.0}, [less])        # 60 kg left of the 2010 kg
+    # 10 kg left of the 2010 kg: less than the ~19 kg the engine burns on the pad before the
+    # release (with more, the ascent's propellant limit cuts the engine at the release)
+    inputs = apply(nominal, {"p": -2000.0}, [less])
     assert invalid(inputs) is None                         # every value is in its range
-    with pytest.raises(PropellantExhausted, match="more propellant than the 60 kg loaded"):
+    with pytest.raises(PropellantExhausted, match="more propellant than the 10 kg loaded"):
         run(inputs, *no_noise(inputs))
 
 
