@@ -59,8 +59,12 @@ class RareResult:
     n_evaluations : int
         Calls of the limit state (runs).
     converged : bool
-        False if the budget ended before the failure level was reached (then ``pf`` is the
-        probability of the last level reached, an upper bound of P_F, and ``ci`` is (0, its high)).
+        Whether ``pf`` and ``ci`` estimate P_F. Subset: False if the budget ended before the
+        failure level was reached (then ``pf`` is the probability of the last level reached, an
+        upper bound of P_F, and ``ci`` is (0, its high)). IS: False if the final sample has no
+        failure or degenerate weights; the cross-entropy iterations need not have reached the
+        failure level (``extra["ce_level_reached"]``): the final sample is an unbiased IS
+        estimate for any shift, and its weights say whether the shift was good enough.
     levels : list of dict
         Per level (subset: threshold, conditional probability, gamma, delta) or iteration (IS:
         level, mean-shift norm).
@@ -301,14 +305,17 @@ def cross_entropy_is(g, dim: int, n_per_iteration: int, budget: int, rng: np.ran
     # the sample CoV means something only if the weighted failures are not carried by a handful
     # of points: a Kish effective sample size below 10 (the standard error's own relative error
     # is then above about 1 / sqrt(2 ESS) = 22 %) or below 1 % of the final sample says the shift
-    # is off (a noisy mean in many dimensions) and the interval is not to be trusted
+    # is off (a noisy mean in many dimensions, or iterations stopped far from the failure domain)
+    # and the interval is not to be trusted. Iterations that stop above the failure level (the
+    # budget's half reached first) leave a shift towards the last elite level: the final sample
+    # is still an unbiased IS estimate, judged by the same weights (tests/test_rare.py)
     failures = int((gz <= 0).sum())
     degenerate = pf > 0 and ess < max(10.0, 0.01 * n_final)
     return RareResult(method="is", pf=pf, cov=cov, ci=ci, confidence=confidence, n_evaluations=used,
-                      converged=reached and pf > 0 and not degenerate, levels=levels, z=np.concatenate(all_z),
+                      converged=pf > 0 and not degenerate, levels=levels, z=np.concatenate(all_z),
                       g=np.concatenate(all_g), stage=np.concatenate(all_stage),
                       weight=np.concatenate(all_w),
-                      extra={"mu": mu, "n_final": n_final, "failures_final": failures,
+                      extra={"mu": mu, "n_final": n_final, "failures_final": failures, "ce_level_reached": reached,
                              "effective_sample_size": ess, "degenerate_weights": bool(degenerate), "rho": rho})
 
 
@@ -457,6 +464,18 @@ def _shift_mask(dispersions, wind_modes: int) -> np.ndarray:
     return mask
 
 
+def _converged_text(summary: dict) -> str:
+    if summary["converged"]:
+        return "yes"
+    extra = summary["extra"]
+    if extra.get("degenerate_weights"):
+        return (f"no: degenerate weights (effective sample size {extra.get('effective_sample_size', 0):.3g}), "
+                "the interval is not to be trusted")
+    if summary["method"] == "is":
+        return "no: no failure in the final sample"
+    return "no (budget ended: P_F below the estimate)"
+
+
 def rare_section(summary: dict, levels) -> str:
     """The report section of a rare-event estimate (markdown)."""
     from montecarlo.report import fmt, md_table
@@ -472,13 +491,15 @@ def rare_section(summary: dict, levels) -> str:
              md_table(("P_F", f"{summary['confidence']:.0%} interval", "CoV", "converged",
                        "plain MC runs for the same CoV"),
                       [(fmt(summary["pf"]), f"[{fmt(lo)}, {fmt(hi)}]", fmt(summary["cov"], 3),
-                        "yes" if summary["converged"] else (
-                            "no: degenerate weights (effective sample size "
-                            f"{summary['extra'].get('effective_sample_size', 0):.3g}), the interval is not to be trusted"
-                            if summary["extra"].get("degenerate_weights") else
-                            "no (budget ended: P_F below the estimate)"),
+                        _converged_text(summary),
                         fmt(summary["plain_mc_runs_same_cov"], 3) if summary["plain_mc_runs_same_cov"] else "-")]),
              ""]
+    if m == "is" and summary["extra"].get("ce_level_reached") is False:
+        lines += [f"The cross-entropy iterations stopped above the failure level (the final sample keeps at "
+                  f"least half the budget); the final sample of {summary['extra']['n_final']} runs is shifted "
+                  f"towards the last elite level ({summary['extra']['failures_final']} failures, effective "
+                  f"sample size {summary['extra']['effective_sample_size']:.3g}): still an unbiased estimate, "
+                  "whose interval the weights judge.", ""]
     if len(levels):
         lines += [md_table(list(levels.columns), [[fmt(v, 4) if isinstance(v, float) else str(v) for v in row]
                                                   for row in levels.itertuples(index=False)]), ""]

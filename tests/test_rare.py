@@ -139,3 +139,20 @@ def test_is_flags_degenerate_weights():
     r = cross_entropy_is(g, 200, 50, 400, np.random.default_rng(0))
     assert r.extra["degenerate_weights"] and not r.converged
     assert r.extra["effective_sample_size"] < max(10.0, 0.01 * r.extra["n_final"])
+
+
+def test_is_when_the_iterations_stop_above_the_failure_level():
+    """The flight's budget rule at --budget 2000 over 67 shifted coordinates: one cross-entropy
+    iteration of 670 samples, then a final sample of 1330. At P_F = 1e-2 that iteration's elite
+    level (its 10 % quantile) stays above 0; the final sample, shifted towards that level, is
+    still an unbiased IS estimate whose intervals cover (the same checks as above), so it is
+    reported as an estimate. Where the shift is too short for the event (P_F = 1e-5 from the
+    same one iteration) the weights say so: a few failures carry them, not converged."""
+    exact = float(ndtr(-2.326))
+    g = lambda z: 2.326 - z[:, :5].sum(axis=1) / math.sqrt(5)
+    res = [cross_entropy_is(g, 67, 670, 2000, np.random.default_rng([5, i])) for i in range(R)]
+    assert all(len(r.levels) == 1 and not r.extra["ce_level_reached"] for r in res)
+    check(res, exact)
+    g = lambda z: 4.26 - z[:, :5].sum(axis=1) / math.sqrt(5)
+    res = [cross_entropy_is(g, 67, 670, 2000, np.random.default_rng([6, i])) for i in range(10)]
+    assert not any(r.converged for r in res)
