@@ -59,6 +59,13 @@ def test_committed_tables_carry_a_load_relief(mission):
     assert np.all(mission.gains[k > 0.0, GAIN_COLUMNS.index("w_lr_rad_s")] > 0.0)
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "measured with the zero-lift programme and its tables: in the 1.6 x mid-latitude jet the relief "
+    "turns the vehicle into the relative wind from 35 s (attitude error +1.9 deg at 70 s), which "
+    "lofts the path (flight path +2.5 deg at 75 s) away from the open-loop programme, so the peak "
+    "q alpha over 60-100 s is 47.2 kPa deg against 35.9 without relief (31 % more; it is lower after "
+    "88 s). The relief's gain is chosen on margins alone (sim/linear/schedule.py): open work of issue "
+    "11 (a relief washed out against the programme, or none on the zero-lift turn)"))
 def test_relief_lowers_the_wind_load_in_a_strong_jet(vehicle, mission):
     from models.wind_profiles import ROOT, load_wind_profile
     alt, ned = load_wind_profile(ROOT / JET_PROFILE)

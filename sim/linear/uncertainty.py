@@ -107,9 +107,9 @@ def rigid_corners(path=DEFAULT_DISPERSIONS) -> tuple:
 
     The destabilising corner (highest normal-force slope, centre of pressure furthest forward,
     highest inertia, lowest thrust: the largest aerodynamic instability against the least control
-    power) sets the lower gain margin and the phase margin; the stiff corner (the opposite
-    vertex) sets the upper gain margin. Over the ascent's envelope these are the cases with the
-    smallest rigid margins (``margins_dense.csv``).
+    power) sets the lower gain margin; the stiff corner (the opposite vertex: the most control
+    power, the highest crossover) sets the upper gain margin; the smallest phase margin of the
+    rigid vertices is at one of the two (tests/test_design_dense.py).
     """
     r = envelope_ranges(path)
     return (Dispersion(cn=r.cn[1], x_cp_m=r.x_cp_m[1], inertia=r.inertia[1], thrust=r.thrust[0]),
