@@ -38,6 +38,7 @@ def _integrate(inputs, v_ng_m_s, ticks=2000):
     fo = np.zeros(F.N_FO)
     meas = np.zeros(L.N_MEAS)
     meas[L.M_R:L.M_R + 3] = inputs.x0[L.X_R:L.X_R + 3]          # on the pad: no apogee cut-off
+    meas[L.M_PROP] = inputs.x0[L.X_M] - inputs.p[L.P_MASS_DRY]     # full tanks: no propellant cut-off
     period = fp[F.F_PERIOD]
     for k in range(ticks):
         tk = t + k * period
